@@ -1,0 +1,4 @@
+//! The `pathdyn` command.
+fn main() {
+    println!("pathdyn: work in progress");
+}

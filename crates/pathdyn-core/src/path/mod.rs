@@ -1,0 +1,1 @@
+//! Paths: joint-space splines and Cartesian curves parameterised by arc length.

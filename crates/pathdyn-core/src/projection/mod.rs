@@ -1,0 +1,1 @@
+//! Projection of the equations of motion onto the path coordinate (eqs. 10-12).

@@ -1,0 +1,1 @@
+//! Forward simulation of the robot under given torques, for verification.

@@ -1,0 +1,1 @@
+//! Time-optimal motion along the path (eq. 23, §5).

@@ -1,0 +1,1 @@
+//! Pictures of pathdyn results (plotters, SVG and PNG). Depends on the core only.
