@@ -23,7 +23,11 @@ impl JointSeries {
 
     /// Number of grid points (rows).
     pub fn len(&self) -> usize {
-        if self.n == 0 { 0 } else { self.data.len() / self.n }
+        if self.n == 0 {
+            0
+        } else {
+            self.data.len() / self.n
+        }
     }
 
     /// True when there are no rows.

@@ -81,7 +81,11 @@ fn base_body(base_inertia: f64) -> Inertia {
 /// transverse inertia about x and y, zero axial inertia.
 fn link_body(link: &Link) -> Inertia {
     let it = link.transverse_inertia();
-    Inertia { mass: link.mass, com: Vector3::new(0.0, 0.0, link.com), inertia_com: Matrix3::from_diagonal(&Vector3::new(it, it, 0.0)) }
+    Inertia {
+        mass: link.mass,
+        com: Vector3::new(0.0, 0.0, link.com),
+        inertia_com: Matrix3::from_diagonal(&Vector3::new(it, it, 0.0)),
+    }
 }
 
 impl VerticalArm {

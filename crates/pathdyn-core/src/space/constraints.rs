@@ -127,7 +127,15 @@ impl Rows<'_> {
 impl ConstraintSet {
     /// An empty set on a grid, ready for [`ConstraintSet::push_row`].
     pub fn new(s: Vec<f64>) -> Self {
-        Self { s, tags: Vec::new(), alpha: Vec::new(), beta: Vec::new(), gamma: Vec::new(), lo: Vec::new(), hi: Vec::new() }
+        Self {
+            s,
+            tags: Vec::new(),
+            alpha: Vec::new(),
+            beta: Vec::new(),
+            gamma: Vec::new(),
+            lo: Vec::new(),
+            hi: Vec::new(),
+        }
     }
 
     /// Number of grid points N.
@@ -193,7 +201,9 @@ mod tests {
     fn push_row_keeps_rows_of_a_point_together() {
         let mut cs = ConstraintSet::new(vec![0.0, 1.0, 2.0]);
         cs.push_row(RowTag { joint: Some(0), limit: Limit::Torque }, |i| (i as f64, 1.0, 0.0, -1.0, 1.0));
-        cs.push_row(RowTag { joint: None, limit: Limit::ToolSpeed }, |i| (0.0, 10.0 + i as f64, 0.0, f64::NEG_INFINITY, 4.0));
+        cs.push_row(RowTag { joint: None, limit: Limit::ToolSpeed }, |i| {
+            (0.0, 10.0 + i as f64, 0.0, f64::NEG_INFINITY, 4.0)
+        });
         assert_eq!(cs.m(), 2);
         let r = cs.rows(2);
         assert_eq!(r.alpha, &[2.0, 0.0]);
