@@ -1,1 +1,559 @@
 //! Inverse kinematics along a Cartesian path (§4.1 eqs. 29-31).
+//!
+//! Given the tip's path r(s) with r'(s), r''(s) at the grid points, find the
+//! joint path q(s) that puts the tip there, followed continuously from an
+//! `ik_seed`, and its derivatives
+//!
+//! `q' = J⁻¹ r'`, `q'' = J⁻¹ (r'' - J' q')`,
+//!
+//! where `J` is the task Jacobian and `J' q'` equals `Jdot(q, qd) qd` taken at
+//! `qd = q'` (the chain rule: `d/ds J(q(s)) = Σ_k ∂J/∂q_k q'_k`).
+//!
+//! The task has as many equations as the chain has joints (the problem
+//! format's rules):
+//! - three joints: the tip position ([`Task::Position`]);
+//! - the vertical arm with three links (four joints): also the inclination of
+//!   the last link, the sum `q_1 + q_2 + q_3`, kept at its seed value
+//!   ([`Task::PositionAndJointSum`]);
+//! - six joints: also the tip orientation of the seed
+//!   ([`Task::PositionAndOrientation`]).
+//!
+//! Two solvers: damped least squares Newton for any chain ([`solve_path`]),
+//! and the closed form of eqs. (30)-(31) for the two-link vertical arm
+//! ([`vertical_arm_closed_form`]), which also serves as an independent check.
+//! The seed's central differences (eq. 29) are an option
+//! ([`Derivatives::CentralDifferences`]) and a cross-check.
+
+use crate::robot::builtin::VerticalArm;
+use crate::robot::kinematics::{tip_jacobian, tip_jacobian_dot_qd, tip_pose};
+use crate::robot::Chain;
+use crate::JointSeries;
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix6xX, Rotation3, Vector2, Vector3};
+
+/// Tolerances of the inverse kinematics, each with its reason.
+pub mod tol {
+    /// Newton stops when the task residual is below this, in metres (and
+    /// radians for orientation rows). Well below the 1e-10 m the forward
+    /// kinematics check asks for, well above the rounding of a chain's
+    /// forward kinematics (a few 1e-16 m per link).
+    pub const RESIDUAL: f64 = 1e-13;
+    /// A task Jacobian whose smallest singular value is below this fraction
+    /// of its largest is singular: q' = J⁻¹ r' would be amplified by more
+    /// than 10⁸, meaning a stretched or folded arm, or a tip on an axis.
+    pub const SINGULAR_RATIO: f64 = 1e-8;
+    /// Slack on joint position limits: a path that touches a limit exactly
+    /// is allowed, rounding included (radians or metres).
+    pub const LIMIT_SLACK: f64 = 1e-12;
+}
+
+/// What the tip must do besides reaching the point.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Task {
+    /// The tip position only (three joints).
+    Position,
+    /// The position and the sum of the listed joint angles, kept at the seed's
+    /// value (the vertical arm with three links: joints 1, 2, 3, the last
+    /// link's inclination).
+    PositionAndJointSum(Vec<usize>),
+    /// The position and the seed's tip orientation (six joints).
+    PositionAndOrientation,
+}
+
+impl Task {
+    /// Number of task equations.
+    pub fn equations(&self) -> usize {
+        match self {
+            Task::Position => 3,
+            Task::PositionAndJointSum(_) => 4,
+            Task::PositionAndOrientation => 6,
+        }
+    }
+
+    /// The task the problem format prescribes for a chain of `dof` joints on
+    /// a Cartesian path; `vertical_arm` says the chain is the built-in arm.
+    pub fn for_chain(dof: usize, vertical_arm: bool) -> Option<Task> {
+        match dof {
+            3 => Some(Task::Position),
+            4 if vertical_arm => Some(Task::PositionAndJointSum(vec![1, 2, 3])),
+            6 => Some(Task::PositionAndOrientation),
+            _ => None,
+        }
+    }
+}
+
+/// The tip's path at one grid point: position, first and second derivative
+/// with respect to s.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CartesianSample {
+    /// r(s)
+    pub r: Vector3<f64>,
+    /// r'(s)
+    pub dr: Vector3<f64>,
+    /// r''(s)
+    pub ddr: Vector3<f64>,
+}
+
+/// How q' and q'' are obtained.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Derivatives {
+    /// From the Jacobian and its derivative (exact).
+    #[default]
+    Analytic,
+    /// The seed's central differences of q over the grid (eq. 29), one-sided
+    /// second-order formulas at the ends.
+    CentralDifferences,
+}
+
+/// A joint path sampled on a grid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointSamples {
+    /// q(s_i)
+    pub q: JointSeries,
+    /// q'(s_i)
+    pub dq: JointSeries,
+    /// q''(s_i)
+    pub ddq: JointSeries,
+}
+
+/// Why the path cannot be followed kinematically.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum IkError {
+    /// No joint configuration puts the tip there.
+    #[error("the tip cannot reach the path at s = {s:.6} m (r = [{:.6}, {:.6}, {:.6}]): {reason}", r[0], r[1], r[2])]
+    Unreachable {
+        /// Where.
+        s: f64,
+        /// The point.
+        r: [f64; 3],
+        /// Why (residual left, or the geometry).
+        reason: String,
+    },
+    /// The configuration on the path is singular.
+    #[error("singular configuration at s = {s:.6} m ({what}): the joint speeds along the path are unbounded there")]
+    Singular {
+        /// Where.
+        s: f64,
+        /// Which singularity, in words.
+        what: String,
+    },
+    /// A joint leaves its position limits.
+    #[error(
+        "joint {joint} ({name}) leaves its position limits at s = {s:.6}: q = {value:.6} not in [{lower}, {upper}]"
+    )]
+    JointLimit {
+        /// Where.
+        s: f64,
+        /// Which joint.
+        joint: usize,
+        /// Its name.
+        name: String,
+        /// The position there.
+        value: f64,
+        /// Lower limit.
+        lower: f64,
+        /// Upper limit.
+        upper: f64,
+    },
+    /// The task does not fit the chain.
+    #[error("{0}")]
+    Task(String),
+}
+
+/// Solve the task residual `target - f(q)` at one point by damped least
+/// squares (Levenberg-Marquardt) from `q`, in place. Returns the residual
+/// norm left.
+struct Solver<'a> {
+    chain: &'a Chain,
+    task: &'a Task,
+    n: usize,
+    jac6: Matrix6xX<f64>,
+    jt: DMatrix<f64>,
+    /// Orientation to keep (world from tip), for the orientation task.
+    rot_target: Rotation3<f64>,
+    /// Joint-sum value to keep.
+    sum_target: f64,
+}
+
+impl<'a> Solver<'a> {
+    fn new(chain: &'a Chain, task: &'a Task, seed: &[f64]) -> Result<Self, IkError> {
+        let n = chain.dof();
+        if task.equations() != n {
+            return Err(IkError::Task(format!(
+                "the task has {} equations but the chain has {} joints",
+                task.equations(),
+                n
+            )));
+        }
+        if seed.len() != n {
+            return Err(IkError::Task(format!("ik_seed has {} values but the chain has {} joints", seed.len(), n)));
+        }
+        if let Task::PositionAndJointSum(js) = task {
+            if let Some(&j) = js.iter().find(|&&j| j >= n) {
+                return Err(IkError::Task(format!("joint {j} of the joint-sum task is not in the chain")));
+            }
+        }
+        let pose = tip_pose(chain, seed);
+        let sum_target = match task {
+            Task::PositionAndJointSum(js) => js.iter().map(|&j| seed[j]).sum(),
+            _ => 0.0,
+        };
+        Ok(Self {
+            chain,
+            task,
+            n,
+            jac6: Matrix6xX::zeros(n),
+            jt: DMatrix::zeros(n, n),
+            rot_target: pose.rotation.to_rotation_matrix(),
+            sum_target,
+        })
+    }
+
+    /// Residual (target - current) and task Jacobian at q.
+    fn residual_and_jacobian(&mut self, q: &[f64], r: &Vector3<f64>, e: &mut DVector<f64>) {
+        let pose = tip_pose(self.chain, q);
+        tip_jacobian(self.chain, q, &mut self.jac6);
+        let p = pose.translation.vector;
+        for k in 0..3 {
+            e[k] = r[k] - p[k];
+            for j in 0..self.n {
+                self.jt[(k, j)] = self.jac6[(k, j)];
+            }
+        }
+        match self.task {
+            Task::Position => {}
+            Task::PositionAndJointSum(js) => {
+                e[3] = self.sum_target - js.iter().map(|&j| q[j]).sum::<f64>();
+                for j in 0..self.n {
+                    self.jt[(3, j)] = 0.0;
+                }
+                for &j in js {
+                    self.jt[(3, j)] = 1.0;
+                }
+            }
+            Task::PositionAndOrientation => {
+                // Rotation that takes the current orientation to the target,
+                // as a world-frame rotation vector: small, so that
+                // δθ ≈ J_ω δq holds.
+                let err = self.rot_target * pose.rotation.to_rotation_matrix().inverse();
+                let w = err.scaled_axis();
+                for k in 0..3 {
+                    e[3 + k] = w[k];
+                    for j in 0..self.n {
+                        self.jt[(3 + k, j)] = self.jac6[(3 + k, j)];
+                    }
+                }
+            }
+        }
+    }
+
+    /// Levenberg-Marquardt from q to the task's solution at r.
+    fn solve_point(&mut self, q: &mut [f64], r: &Vector3<f64>) -> f64 {
+        const MAX_ITER: usize = 200;
+        let n = self.n;
+        let mut e = DVector::zeros(n);
+        let mut trial = q.to_vec();
+        let mut e_trial = DVector::zeros(n);
+        self.residual_and_jacobian(q, r, &mut e);
+        let mut err = e.norm();
+        let mut mu = 1e-6;
+        for _ in 0..MAX_ITER {
+            if err < tol::RESIDUAL {
+                break;
+            }
+            let jt = self.jt.clone();
+            let jtj = jt.transpose() * &jt;
+            let scale = (0..n).map(|k| jtj[(k, k)]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
+            let mut a = jtj;
+            for k in 0..n {
+                a[(k, k)] += mu * scale;
+            }
+            let g = jt.transpose() * &e;
+            let Some(dq) = a.cholesky().map(|c| c.solve(&g)) else {
+                mu *= 10.0;
+                continue;
+            };
+            for k in 0..n {
+                trial[k] = q[k] + dq[k];
+            }
+            self.residual_and_jacobian(&trial, r, &mut e_trial);
+            let err_trial = e_trial.norm();
+            if err_trial < err {
+                q.copy_from_slice(&trial);
+                std::mem::swap(&mut e, &mut e_trial);
+                err = err_trial;
+                mu = (mu * 0.1).max(1e-15);
+            } else {
+                // Restore the Jacobian of the accepted point.
+                self.residual_and_jacobian(q, r, &mut e);
+                mu *= 10.0;
+                if mu > 1e6 {
+                    break;
+                }
+            }
+        }
+        err
+    }
+
+    /// Singular-value ratio of the task Jacobian at the last evaluated point.
+    fn conditioning(&self) -> f64 {
+        let sv = self.jt.clone().singular_values();
+        let max = sv.max();
+        if max > 0.0 {
+            sv.min() / max
+        } else {
+            0.0
+        }
+    }
+
+    /// q' and q'' at a solved point.
+    fn derivatives(&mut self, q: &[f64], p: &CartesianSample, dq: &mut [f64], ddq: &mut [f64]) -> bool {
+        let n = self.n;
+        let mut rhs = DVector::zeros(n);
+        for k in 0..3 {
+            rhs[k] = p.dr[k];
+        }
+        let lu = self.jt.clone().lu();
+        let Some(d1) = lu.solve(&rhs) else { return false };
+        dq.copy_from_slice(d1.as_slice());
+        let bias = tip_jacobian_dot_qd(self.chain, q, dq);
+        for k in 0..3 {
+            rhs[k] = p.ddr[k] - bias[k];
+        }
+        match self.task {
+            Task::Position => {}
+            Task::PositionAndJointSum(_) => rhs[3] = 0.0,
+            Task::PositionAndOrientation => {
+                for k in 0..3 {
+                    rhs[3 + k] = -bias[3 + k];
+                }
+            }
+        }
+        let Some(d2) = lu.solve(&rhs) else { return false };
+        ddq.copy_from_slice(d2.as_slice());
+        true
+    }
+}
+
+fn check_limits(chain: &Chain, s: f64, q: &[f64]) -> Result<(), IkError> {
+    for (j, joint) in chain.joints.iter().enumerate() {
+        let l = &joint.limits;
+        if q[j] < l.lower - tol::LIMIT_SLACK || q[j] > l.upper + tol::LIMIT_SLACK {
+            return Err(IkError::JointLimit {
+                s,
+                joint: j,
+                name: joint.name.clone(),
+                value: q[j],
+                lower: l.lower,
+                upper: l.upper,
+            });
+        }
+    }
+    Ok(())
+}
+
+/// The joint path along a Cartesian path by damped least squares Newton,
+/// followed continuously from `seed` (the first point is solved from the
+/// seed, each next one from the previous point plus its Taylor step).
+pub fn solve_path(
+    chain: &Chain,
+    s: &[f64],
+    samples: &[CartesianSample],
+    seed: &[f64],
+    task: &Task,
+    derivatives: Derivatives,
+) -> Result<JointSamples, IkError> {
+    let n = chain.dof();
+    let points = s.len();
+    if samples.len() != points {
+        return Err(IkError::Task(format!("{} grid points but {} path samples", points, samples.len())));
+    }
+    let mut solver = Solver::new(chain, task, seed)?;
+    let mut out = JointSamples {
+        q: JointSeries::zeros(points, n),
+        dq: JointSeries::zeros(points, n),
+        ddq: JointSeries::zeros(points, n),
+    };
+    let mut q = seed.to_vec();
+    let mut dq = vec![0.0; n];
+    let mut ddq = vec![0.0; n];
+    for i in 0..points {
+        if i > 0 {
+            let h = s[i] - s[i - 1];
+            for k in 0..n {
+                q[k] += dq[k] * h + 0.5 * ddq[k] * h * h;
+            }
+        }
+        let p = &samples[i];
+        let err = solver.solve_point(&mut q, &p.r);
+        if err > tol::RESIDUAL * 1e3 {
+            return Err(IkError::Unreachable {
+                s: s[i],
+                r: [p.r[0], p.r[1], p.r[2]],
+                reason: format!("the closest configuration found leaves {err:.3e} m"),
+            });
+        }
+        let cond = solver.conditioning();
+        if cond < tol::SINGULAR_RATIO {
+            return Err(IkError::Singular {
+                s: s[i],
+                what: format!("task Jacobian singular-value ratio {cond:.2e}, e.g. a stretched or folded arm"),
+            });
+        }
+        check_limits(chain, s[i], &q)?;
+        if !solver.derivatives(&q, p, &mut dq, &mut ddq) {
+            return Err(IkError::Singular { s: s[i], what: "the task Jacobian cannot be inverted".into() });
+        }
+        out.q.row_mut(i).copy_from_slice(&q);
+        out.dq.row_mut(i).copy_from_slice(&dq);
+        out.ddq.row_mut(i).copy_from_slice(&ddq);
+    }
+    if derivatives == Derivatives::CentralDifferences {
+        central_differences(s, &out.q, &mut out.dq, &mut out.ddq);
+    }
+    Ok(out)
+}
+
+/// The seed's eq. (29) on a grid: central differences inside,
+/// second-order one-sided differences at the ends (needs 3 points or more;
+/// with 2 points the first derivative is the chord and the second zero).
+pub fn central_differences(s: &[f64], q: &JointSeries, dq: &mut JointSeries, ddq: &mut JointSeries) {
+    let points = s.len();
+    let n = q.dof();
+    if points < 2 {
+        return;
+    }
+    if points == 2 {
+        for k in 0..n {
+            let d = (q.row(1)[k] - q.row(0)[k]) / (s[1] - s[0]);
+            dq.row_mut(0)[k] = d;
+            dq.row_mut(1)[k] = d;
+            ddq.row_mut(0)[k] = 0.0;
+            ddq.row_mut(1)[k] = 0.0;
+        }
+        return;
+    }
+    // Three-point formulas on a possibly uneven grid: the derivatives of
+    // the parabola through (s_{i-1}, s_i, s_{i+1}); on an even grid they are
+    // exactly eq. (29).
+    let parabola = |i0: usize, at: f64, k: usize| -> (f64, f64) {
+        let (x0, x1, x2) = (s[i0], s[i0 + 1], s[i0 + 2]);
+        let (y0, y1, y2) = (q.row(i0)[k], q.row(i0 + 1)[k], q.row(i0 + 2)[k]);
+        let d01 = (y1 - y0) / (x1 - x0);
+        let d12 = (y2 - y1) / (x2 - x1);
+        let c2 = (d12 - d01) / (x2 - x0);
+        // p(x) = y0 + d01 (x - x0) + c2 (x - x0)(x - x1)
+        let d1 = d01 + c2 * ((at - x0) + (at - x1));
+        (d1, 2.0 * c2)
+    };
+    for i in 0..points {
+        let i0 = i.saturating_sub(1).min(points - 3);
+        for k in 0..n {
+            let (d1, d2) = parabola(i0, s[i], k);
+            dq.row_mut(i)[k] = d1;
+            ddq.row_mut(i)[k] = d2;
+        }
+    }
+}
+
+/// Closed-form inverse kinematics of the two-link vertical arm (three
+/// joints), eqs. (30)-(31): `q0 = atan2(y, x)` with its derivatives from
+/// eq. (30), and the planar two-link solution in the plane of the arm, the
+/// elbow branch taken from the sign of `seed[2]`.
+pub fn vertical_arm_closed_form(
+    arm: &VerticalArm,
+    s: &[f64],
+    samples: &[CartesianSample],
+    seed: &[f64],
+) -> Result<JointSamples, IkError> {
+    if arm.links.len() != 2 || seed.len() != 3 {
+        return Err(IkError::Task("the closed form is for the vertical arm with two links (three joints)".into()));
+    }
+    let (l1, l2) = (arm.links[0].length, arm.links[1].length);
+    let elbow = if seed[2] >= 0.0 { 1.0 } else { -1.0 };
+    let points = s.len();
+    let mut out = JointSamples {
+        q: JointSeries::zeros(points, 3),
+        dq: JointSeries::zeros(points, 3),
+        ddq: JointSeries::zeros(points, 3),
+    };
+    let mut q0_prev = seed[0];
+    // Which side of the base axis the arm works on: sigma = +1 when the arm
+    // leans towards the tip (q0 = atan2(y, x)), -1 when it reaches over the
+    // top (q0 turned by π, the link angles negative). Taken from the seed.
+    let sigma = match samples.first() {
+        Some(p) => {
+            let d = p.r[1].atan2(p.r[0]) - seed[0];
+            if d.sin().atan2(d.cos()).abs() <= std::f64::consts::FRAC_PI_2 {
+                1.0
+            } else {
+                -1.0
+            }
+        }
+        None => 1.0,
+    };
+    let turn = if sigma > 0.0 { 0.0 } else { std::f64::consts::PI };
+    for (i, p) in samples.iter().enumerate() {
+        let (x, y, z) = (p.r[0], p.r[1], p.r[2]);
+        let (dx, dy, dz) = (p.dr[0], p.dr[1], p.dr[2]);
+        let (ddx, ddy, ddz) = (p.ddr[0], p.ddr[1], p.ddr[2]);
+        let rho2 = x * x + y * y;
+        let rho = rho2.sqrt();
+        if rho <= tol::SINGULAR_RATIO * (l1 + l2) {
+            return Err(IkError::Singular {
+                s: s[i],
+                what: "the tip is on the base axis, where q0 is undefined".into(),
+            });
+        }
+        // eq. (30), q0 continued from the previous point (no 2π jumps).
+        let mut q0 = y.atan2(x) + turn;
+        q0 += (2.0 * std::f64::consts::PI) * ((q0_prev - q0) / (2.0 * std::f64::consts::PI)).round();
+        q0_prev = q0;
+        let dq0 = (dy * x - y * dx) / rho2;
+        let ddq0 = (ddy * x - y * ddx) / rho2
+            + 2.0 * (dx * dy * (y * y - x * x) - x * y * (dy * dy - dx * dx)) / (rho2 * rho2);
+        // The arm's plane: horizontal distance rho and height z.
+        let drho_abs = (x * dx + y * dy) / rho;
+        let ddrho = sigma * (dx * dx + dy * dy + x * ddx + y * ddy - drho_abs * drho_abs) / rho;
+        let drho = sigma * drho_abs;
+        let rho = sigma * rho;
+        let c2 = (rho2 + z * z - l1 * l1 - l2 * l2) / (2.0 * l1 * l2);
+        if c2.abs() > 1.0 {
+            return Err(IkError::Unreachable {
+                s: s[i],
+                r: [x, y, z],
+                reason: format!(
+                    "distance {:.6} m from the shoulder is outside [{}, {}]",
+                    (rho2 + z * z).sqrt(),
+                    (l1 - l2).abs(),
+                    l1 + l2
+                ),
+            });
+        }
+        let q2 = elbow * c2.acos();
+        let q1 = rho.atan2(z) - (l2 * q2.sin()).atan2(l1 + l2 * q2.cos());
+        let (a1, a12) = (q1, q1 + q2);
+        // (z, rho) = l1 (cos a1, sin a1) + l2 (cos a12, sin a12)
+        let jac = Matrix2::new(
+            -l1 * a1.sin() - l2 * a12.sin(),
+            -l2 * a12.sin(),
+            l1 * a1.cos() + l2 * a12.cos(),
+            l2 * a12.cos(),
+        );
+        let det = jac.determinant();
+        if det.abs() <= tol::SINGULAR_RATIO * l1 * l2 {
+            return Err(IkError::Singular { s: s[i], what: "the arm is stretched or folded (sin q2 = 0)".into() });
+        }
+        let inv = jac.try_inverse().expect("determinant checked");
+        let d = inv * Vector2::new(dz, drho);
+        let (w1, w12) = (d[0], d[0] + d[1]);
+        let bias = Vector2::new(
+            -(l1 * a1.cos() * w1 * w1 + l2 * a12.cos() * w12 * w12),
+            -(l1 * a1.sin() * w1 * w1 + l2 * a12.sin() * w12 * w12),
+        );
+        let dd = inv * (Vector2::new(ddz, ddrho) - bias);
+        out.q.row_mut(i).copy_from_slice(&[q0, q1, q2]);
+        out.dq.row_mut(i).copy_from_slice(&[dq0, d[0], d[1]]);
+        out.ddq.row_mut(i).copy_from_slice(&[ddq0, dd[0], dd[1]]);
+    }
+    Ok(out)
+}

@@ -54,3 +54,19 @@ pub fn forward_dynamics(chain: &Chain, ws: &mut Workspace, q: &[f64], qd: &[f64]
     let _ = (chain, ws, q, qd, tau, qdd);
     todo!("forward_dynamics")
 }
+
+/// a = M q', b = M q'' + C(q, q') q', c = g(q) in one sweep (stub).
+#[allow(clippy::too_many_arguments)]
+pub fn path_coefficients(
+    chain: &Chain,
+    ws: &mut Workspace,
+    q: &[f64],
+    dq: &[f64],
+    ddq: &[f64],
+    a: &mut [f64],
+    b: &mut [f64],
+    c: &mut [f64],
+) {
+    let _ = (chain, ws, q, dq, ddq, a, b, c);
+    todo!("path_coefficients")
+}

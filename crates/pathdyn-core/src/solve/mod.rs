@@ -10,7 +10,12 @@
 //! `u_i = (x_{i+1} - x_i) / (s_{i+1} - s_i)` is constant on interval i; the
 //! rows of point i must hold at `(u_i, x_i)` for `i < N-1`, and at the last
 //! point with `(u_{N-2}, x_{N-1})`.
+//!
+//! Around the solvers: [`motion`] turns a profile into times, joint motion
+//! and torques; [`check`] checks any profile against the limits.
 
+pub mod check;
+pub mod motion;
 pub mod profile;
 
 pub use profile::{Infeasible, Profile, SwitchKind, SwitchPoint};
