@@ -22,6 +22,10 @@ pub struct Motion {
     pub duration: f64,
     /// q(s_i).
     pub q: JointSeries,
+    /// q'(s_i), the path tangent in joint space.
+    pub dq: JointSeries,
+    /// q''(s_i).
+    pub ddq: JointSeries,
     /// qd = q' sd.
     pub qd: JointSeries,
     /// qdd = q' sdd + q'' sd^2.
@@ -57,6 +61,8 @@ pub fn motion(coeffs: &Coefficients, profile: &Profile, coulomb: Option<&[f64]>)
         s: coeffs.s.clone(),
         duration: *t.last().unwrap_or(&0.0),
         q: coeffs.joints.q.clone(),
+        dq: coeffs.joints.dq.clone(),
+        ddq: coeffs.joints.ddq.clone(),
         qd: JointSeries::zeros(points, n),
         qdd: JointSeries::zeros(points, n),
         torque: JointSeries::zeros(points, n),
