@@ -488,35 +488,116 @@ fn line_of(text: &str, offset: usize) -> usize {
     text.as_bytes()[..offset.min(text.len())].iter().filter(|&&b| b == b'\n').count() + 1
 }
 
-/// The dotted field at a byte offset of a TOML text: the last `[section]`
-/// header above it and the key on its line (good enough for the flat files of
-/// the format; inline tables name their outer key).
+/// A table header line `[name]` (the format has no arrays of tables).
+fn header_name(line: &str) -> Option<String> {
+    let t = line.split('#').next().unwrap_or("").trim();
+    let inner = t.strip_prefix('[')?.strip_suffix(']')?;
+    let ok = !inner.is_empty() && inner.chars().all(|c| c.is_ascii_alphanumeric() || "_-. \"".contains(c));
+    ok.then(|| inner.trim().to_string())
+}
+
+/// One level of nesting while scanning a section.
+enum Frame {
+    /// A table (the section, or an inline `{...}`): its current key and where
+    /// the text of the next key starts.
+    Table { key: Option<String>, key_start: usize },
+    /// An array and the index of its current element.
+    Array { index: usize },
+}
+
+/// The dotted field at a byte offset of a TOML text, e.g. `robot.links[1].mass`:
+/// the `[section]` header above it, then the keys and array indices of the
+/// values the offset lies in (a small scanner; strings and comments skipped).
 fn field_at(text: &str, offset: usize) -> String {
     let offset = offset.min(text.len());
-    let start = text[..offset].rfind('\n').map_or(0, |i| i + 1);
-    let end = text[offset..].find('\n').map_or(text.len(), |i| offset + i);
-    let this_line = &text[start..end];
+    // The section: the last header line that starts at or before the offset.
     let mut section = String::new();
-    for line in text[..start].lines().rev() {
-        let t = line.trim();
-        if t.starts_with('[') {
-            section = t.trim_start_matches('[').split(']').next().unwrap_or("").trim().to_string();
+    let mut body = 0;
+    let mut pos = 0;
+    for line in text.split_inclusive('\n') {
+        if pos > offset {
             break;
         }
+        if let Some(name) = header_name(line) {
+            if pos + line.len() > offset {
+                return name; // the offset is on the header itself
+            }
+            section = name;
+            body = pos + line.len();
+        }
+        pos += line.len();
     }
-    let t = this_line.trim();
-    if t.starts_with('[') {
-        return t.trim_start_matches('[').split(']').next().unwrap_or("").trim().to_string();
+    let b = text.as_bytes();
+    let mut stack = vec![Frame::Table { key: None, key_start: body }];
+    let mut i = body;
+    while i < offset {
+        match b[i] {
+            b'#' => {
+                while i < offset && b[i] != b'\n' {
+                    i += 1;
+                }
+                continue;
+            }
+            q @ (b'"' | b'\'') => {
+                i += 1;
+                while i < offset && b[i] != q {
+                    if q == b'"' && b[i] == b'\\' {
+                        i += 1;
+                    }
+                    i += 1;
+                }
+            }
+            b'=' => {
+                if let Some(Frame::Table { key, key_start }) = stack.last_mut() {
+                    *key = Some(text[*key_start..i].trim().trim_matches('"').to_string());
+                }
+            }
+            b'[' => stack.push(Frame::Array { index: 0 }),
+            b'{' => stack.push(Frame::Table { key: None, key_start: i + 1 }),
+            b']' | b'}' if stack.len() > 1 => {
+                stack.pop();
+            }
+            b',' => match stack.last_mut() {
+                Some(Frame::Array { index }) => *index += 1,
+                Some(Frame::Table { key, key_start }) => {
+                    *key = None;
+                    *key_start = i + 1;
+                }
+                None => {}
+            },
+            b'\n' if stack.len() == 1 => {
+                if let Some(Frame::Table { key, key_start }) = stack.last_mut() {
+                    *key = None;
+                    *key_start = i + 1;
+                }
+            }
+            _ => {}
+        }
+        i += 1;
     }
-    let key = match t.split_once('=') {
-        Some((k, _)) => k.trim().trim_matches('"').to_string(),
-        None => String::new(),
-    };
-    match (section.is_empty(), key.is_empty()) {
-        (true, _) => key,
-        (false, true) => section,
-        (false, false) => format!("{section}.{key}"),
+    // At a key (before its `=`): that key is meant.
+    if let Some(Frame::Table { key: key @ None, key_start }) = stack.last_mut() {
+        let rest = &text[*key_start..];
+        let end = rest.find(['=', '\n', ',', '}']).unwrap_or(rest.len());
+        let k = rest[..end].trim().trim_matches('"');
+        if !k.is_empty() {
+            *key = Some(k.to_string());
+        }
     }
+    let mut out = section;
+    for f in &stack {
+        match f {
+            Frame::Table { key: Some(k), .. } => {
+                if !out.is_empty() {
+                    out.push('.');
+                }
+                out.push_str(k);
+            }
+            Frame::Table { key: None, .. } => {}
+            Frame::Array { index } => out.push_str(&format!("[{index}]")),
+        }
+    }
+    out
 }
 
 /// The TOML reader's error, with line and field where its span tells them.
@@ -1085,5 +1166,9 @@ mod tests {
         assert_eq!(field_at(t, t.find("yy").unwrap()), "b.yy");
         assert_eq!(field_at(t, t.find("x").unwrap() + 4), "a.x");
         assert_eq!(field_at(t, 1), "a");
+        assert_eq!(field_at(t, t.find(" 2]").unwrap() + 1), "b.yy[1]");
+        let t = "[robot]\nlinks = [ { length = 0.5 }, # a, b\n  { lenght = 0.5, mass = \"x,\" } ]\n";
+        assert_eq!(field_at(t, t.find("lenght").unwrap()), "robot.links[1].lenght");
+        assert_eq!(field_at(t, t.find("\"x").unwrap()), "robot.links[1].mass");
     }
 }
