@@ -14,10 +14,6 @@ use pathdyn_cli::{examples, pipeline, tables};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-/// Exit status of an invalid problem.
-const EXIT_INVALID: u8 = 2;
-/// Exit status of an infeasible path.
-const EXIT_INFEASIBLE: u8 = 3;
 /// Exit status of a panic.
 const EXIT_INTERNAL: i32 = 101;
 
@@ -31,13 +27,7 @@ fn main() -> ExitCode {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");
-            if e.downcast_ref::<ProblemError>().is_some() {
-                ExitCode::from(EXIT_INVALID)
-            } else if e.downcast_ref::<pipeline::InfeasibleError>().is_some() {
-                ExitCode::from(EXIT_INFEASIBLE)
-            } else {
-                ExitCode::FAILURE
-            }
+            ExitCode::from(pathdyn_cli::exit_status(&e))
         }
     }
 }

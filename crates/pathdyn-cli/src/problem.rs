@@ -600,6 +600,35 @@ fn field_at(text: &str, offset: usize) -> String {
     out
 }
 
+/// The line (1-based) where the key of a dotted `field` (`section.key...`)
+/// is written, when it is written as `key = ...` under `[section]`; the
+/// section's header line for a field that is a whole section.
+fn line_of_field(text: &str, field: &str) -> Option<usize> {
+    let (section, rest) = field.split_once('.').unwrap_or((field, ""));
+    let key = rest.split(['.', '[']).next().unwrap_or("");
+    if section.is_empty() {
+        return None;
+    }
+    let mut in_section = false;
+    for (i, line) in text.lines().enumerate() {
+        if let Some(name) = header_name(line) {
+            in_section = name == section;
+            if in_section && key.is_empty() {
+                return Some(i + 1);
+            }
+            continue;
+        }
+        if in_section && !key.is_empty() {
+            if let Some((k, _)) = line.split_once('=') {
+                if k.trim().trim_matches('"') == key {
+                    return Some(i + 1);
+                }
+            }
+        }
+    }
+    None
+}
+
 /// The TOML reader's error, with line and field where its span tells them.
 fn toml_error(file: &Path, text: &str, e: &toml::de::Error) -> ProblemError {
     let (line, field) = match e.span() {
@@ -932,7 +961,12 @@ impl Problem {
             return Err(ProblemError { file: file.to_path_buf(), line, field: String::new(), reason });
         }
         let raw: RawProblem = toml::from_str(text).map_err(|e| toml_error(file, text, &e))?;
-        Self::check(raw, file)
+        Self::check(raw, file).map_err(|mut e| {
+            if e.line.is_none() {
+                e.line = line_of_field(text, &e.field);
+            }
+            e
+        })
     }
 
     /// The first check of a read file.
@@ -1126,6 +1160,14 @@ mod tests {
         assert_eq!(e.field, "limits.velocity[2]");
         let e = parse(&format!("{ARM}{CIRCLE}[limits]\ntool_speed = inf\n[grid]\npoints = 10\n")).unwrap_err();
         assert_eq!(e.field, "limits.tool_speed");
+    }
+
+    #[test]
+    fn checked_errors_carry_the_line_of_their_key() {
+        let e = parse(&format!("{ARM}{CIRCLE}[limits]\ntorque = [25, 120, -40]\n[grid]\npoints = 10\n")).unwrap_err();
+        assert_eq!((e.field.as_str(), e.line), ("limits.torque[2]", Some(10)));
+        let e = parse(&format!("{ARM}{CIRCLE}[limits]\n[grid]\npoints = 10\n")).unwrap_err();
+        assert_eq!((e.field.as_str(), e.line), ("limits", Some(9)));
     }
 
     #[test]
