@@ -830,7 +830,7 @@ fn check_path(ctx: &Ctx, p: RawPath) -> Result<PathSpec, ProblemError> {
             let n = p.normal.unwrap_or([0.0, 0.0, 1.0]);
             ctx.finite_all("path.normal", &n)?;
             let norm = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
-            if !(norm > 0.0) || !norm.is_finite() {
+            if norm == 0.0 || !norm.is_finite() {
                 return Err(ctx.err("path.normal", "must be a non-zero vector"));
             }
             let normal = [n[0] / norm, n[1] / norm, n[2] / norm];
@@ -849,7 +849,7 @@ fn check_path(ctx: &Ctx, p: RawPath) -> Result<PathSpec, ProblemError> {
             let spiral = Spiral { start, end_x, radius, turns, z };
             Ok(PathSpec::Spiral { spiral, ik_seed: seed(ctx)? })
         }
-        _ => unreachable!("path types matched above"),
+        other => Err(ctx.err("path.type", format!("unknown path type `{other}`"))),
     }
 }
 
