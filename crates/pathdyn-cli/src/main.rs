@@ -8,7 +8,7 @@
 use anyhow::{Context, Result};
 use clap::Parser;
 use pathdyn_cli::cli::{Cli, Command};
-use pathdyn_cli::output::{self, check_writable, to_json, write_atomic};
+use pathdyn_cli::output::{self, check_distinct, check_writable, to_json, write_atomic};
 use pathdyn_cli::problem::{PathSpec, Problem, ProblemError, RobotSource, TorqueLimits};
 use pathdyn_cli::{examples, pipeline, tables};
 use std::path::{Path, PathBuf};
@@ -36,10 +36,14 @@ fn run(command: Command) -> Result<()> {
     match command {
         Command::Solve { problem, output, csv, plots } => {
             let p = Problem::load(&problem)?;
+            let mut outs = vec![output.as_path()];
+            outs.extend(csv.as_deref());
+            check_distinct(&inputs(&p), &outs)?;
             solve(&p, &output, csv.as_deref(), plots.as_deref())
         }
         Command::Coefficients { problem, output } => {
             let p = Problem::load(&problem)?;
+            check_distinct(&inputs(&p), &[&output])?;
             check_writable(&output)?;
             let c = pipeline::coefficients(&p)?;
             write_atomic(&output, &to_json(&c)?)?;
@@ -48,6 +52,9 @@ fn run(command: Command) -> Result<()> {
         }
         Command::Space { problem, output, mesh } => {
             let p = Problem::load(&problem)?;
+            let mut outs = vec![output.as_path()];
+            outs.extend(mesh.as_deref());
+            check_distinct(&inputs(&p), &outs)?;
             check_writable(&output)?;
             if let Some(m) = &mesh {
                 check_writable(m)?;
@@ -75,6 +82,9 @@ fn run(command: Command) -> Result<()> {
                 field: "--profile".into(),
                 reason: e.to_string(),
             })?;
+            let mut ins = inputs(&p);
+            ins.push(&profile);
+            check_distinct(&ins, &[&output])?;
             check_writable(&output)?;
             let c = pipeline::check(&p, &prof)?;
             write_atomic(&output, &to_json(&c)?)?;
@@ -133,12 +143,30 @@ fn run(command: Command) -> Result<()> {
     }
 }
 
+/// The files a problem reads: itself, its URDF, its CSV.
+fn inputs(p: &Problem) -> Vec<&Path> {
+    let mut v = vec![p.file.as_path()];
+    if let RobotSource::Urdf { file, .. } = &p.robot {
+        v.push(file);
+    }
+    match &p.path {
+        PathSpec::JointWaypoints { file, .. } | PathSpec::Points { file, .. } => v.push(file),
+        _ => {}
+    }
+    v
+}
+
 /// Solve and write the result, its CSV and plots; all outputs are checked
 /// writable before the work and rendered before the first is written.
 fn solve(p: &Problem, output: &Path, csv: Option<&Path>, plots: Option<&Path>) -> Result<()> {
     check_writable(output)?;
     if let Some(c) = csv {
         check_writable(c)?;
+    }
+    if let Some(d) = plots {
+        if d.exists() && !d.is_dir() {
+            anyhow::bail!("cannot write plots into {}: it is not a folder", d.display());
+        }
     }
     let result = pipeline::solve(p)?;
     let json = to_json(&result)?;

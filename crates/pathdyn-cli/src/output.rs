@@ -257,6 +257,31 @@ pub fn check_writable(target: &Path) -> Result<()> {
     Ok(())
 }
 
+/// The path a file name stands for, resolved through its folder (the file
+/// itself need not exist); `None` when the folder does not exist.
+fn resolved(p: &Path) -> Option<PathBuf> {
+    let dir = fs::canonicalize(parent_dir(p)).ok()?;
+    Some(dir.join(p.file_name()?))
+}
+
+/// Check that no output overwrites an input or another output (`-o
+/// problem.toml`, or `-o r.json --csv r.json`).
+pub fn check_distinct(inputs: &[&Path], outputs: &[&Path]) -> Result<()> {
+    let ins: Vec<PathBuf> = inputs.iter().filter_map(|p| resolved(p)).collect();
+    let mut seen: Vec<PathBuf> = Vec::new();
+    for o in outputs {
+        let Some(r) = resolved(o) else { continue };
+        if ins.contains(&r) {
+            bail!("refusing to write {}: it is an input of this run", o.display());
+        }
+        if seen.contains(&r) {
+            bail!("{} is given as two different outputs", o.display());
+        }
+        seen.push(r);
+    }
+    Ok(())
+}
+
 fn parent_dir(target: &Path) -> PathBuf {
     match target.parent() {
         Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -305,6 +330,18 @@ mod tests {
         assert_eq!(fs::read(&target).unwrap(), b"two");
         let names: Vec<_> = fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
         assert_eq!(names.len(), 1, "{names:?}");
+    }
+
+    #[test]
+    fn outputs_may_not_overwrite_inputs_or_each_other() {
+        let dir = tempfile::tempdir().unwrap();
+        let input = dir.path().join("p.toml");
+        fs::write(&input, "x").unwrap();
+        let same = dir.path().join(".").join("p.toml");
+        assert!(check_distinct(&[&input], &[&same]).is_err());
+        let r = dir.path().join("r.json");
+        assert!(check_distinct(&[&input], &[&r, &r]).is_err());
+        assert!(check_distinct(&[&input], &[&r, &dir.path().join("r.csv")]).is_ok());
     }
 
     #[test]

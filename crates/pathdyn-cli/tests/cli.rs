@@ -234,3 +234,16 @@ fn an_unwritable_output_fails_before_any_work_and_leaves_nothing() {
     assert_eq!(o.status.code(), Some(1));
     assert!(stderr(&o).contains("does not exist"), "{}", stderr(&o));
 }
+
+#[test]
+fn an_output_may_not_overwrite_the_problem_file() {
+    let tmp = tempfile::tempdir().unwrap();
+    let ex = tmp.path().join("ex");
+    assert!(run(&["examples", "fig10-horizontal-circle", "--out", ex.to_str().unwrap()]).status.success());
+    let problem = ex.join("problem.toml");
+    let before = fs::read(&problem).unwrap();
+    let o = run(&["solve", problem.to_str().unwrap(), "-o", problem.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(1));
+    assert!(stderr(&o).contains("is an input of this run"), "{}", stderr(&o));
+    assert_eq!(fs::read(&problem).unwrap(), before);
+}
