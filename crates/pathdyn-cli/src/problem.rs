@@ -20,9 +20,9 @@ use serde::Deserialize;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// The largest grid accepted: far above any useful resolution, low enough
-/// that the per-point arrays of a run fit in memory instead of aborting on
-/// allocation.
+/// The largest grid accepted. Far above any useful resolution (the seed's
+/// figures need hundreds of points); it turns a typo with extra zeros into an
+/// error naming `grid.points` instead of an allocation failure mid-run.
 pub const MAX_GRID_POINTS: usize = 10_000_000;
 
 /// The built-in robots, by the name `[robot] builtin` takes.
