@@ -259,3 +259,47 @@ fn several_roots_without_base() {
     assert_names(&e, "robot", "several root links");
     assert_eq!(chain_from_urdf_str(&xml, "t", Some("base"), None).unwrap().dof(), 1);
 }
+
+#[test]
+fn numbers_that_are_not_numbers() {
+    let file = std::fs::read_to_string(data("two_link.urdf")).unwrap();
+    // urdf-rs fails without saying where: the loader finds the attribute
+    let e = fails(&file.replace("<mass value=\"2\"/>", "<mass value=\"abc\"/>"), None, None);
+    assert_names(&e, "link \"l1\" <mass> (line 6)", "`value=\"abc\"` is not a number");
+    // urdf-rs would silently read three of these four tokens
+    let e = fails(&file.replace("xyz=\"0 0 0.3\"", "xyz=\"0 0 zz 0.3\""), None, None);
+    assert_names(&e, "joint \"j2\" <origin> (line 21)", "is not 3 numbers");
+}
+
+#[test]
+fn missing_elements_and_unknown_joint_types() {
+    let file = std::fs::read_to_string(data("two_link.urdf")).unwrap();
+    let xml = file.replace("<inertia ixx=\"0.01\" iyy=\"0.02\" izz=\"0.03\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/>", "");
+    assert_names(&fails(&xml, None, None), "link \"l1\" <inertial> (line 6)", "`inertia` is missing");
+    let xml = file.replace("type=\"revolute\"", "type=\"screw\"");
+    assert_names(&fails(&xml, None, None), "joint \"j1\" (line 13)", "unknown variant `screw`");
+}
+
+#[test]
+fn urdf_1_2_limit_errors_of_urdf_rs_name_the_joint() {
+    let file = std::fs::read_to_string(data("two_link.urdf")).unwrap();
+    let xml = file
+        .replace("<robot name=\"two_link\">", "<robot name=\"two_link\" version=\"1.2\">")
+        .replace("effort=\"12\"", "effort=\"-12\"");
+    assert_names(&fails(&xml, None, None), "joint \"j2\" (line 19)", "effort value (-12) is negative");
+}
+
+#[test]
+fn two_link_file_values() {
+    // the values that do load: limits, dynamics, axis normalised, continuous unbounded
+    let c = load_chain(&data("two_link.urdf"), None, None).unwrap();
+    let (j1, j2) = (&c.joints[0], &c.joints[1]);
+    assert_eq!((j1.limits.lower, j1.limits.upper, j1.limits.effort, j1.limits.velocity), (-2.0, 2.0, 30.0, 3.0));
+    assert_eq!((j1.damping, j1.friction), (0.5, 1.25));
+    assert!(j1.limits.acceleration.is_infinite());
+    assert_eq!((j2.limits.lower, j2.limits.upper), (f64::NEG_INFINITY, f64::INFINITY));
+    assert_eq!((j2.limits.effort, j2.limits.velocity), (12.0, 4.0));
+    assert_eq!(j2.axis.into_inner(), nalgebra::Vector3::y());
+    assert_eq!((j2.damping, j2.friction), (0.0, 0.0));
+    assert_eq!(c.tip, nalgebra::Isometry3::identity());
+}

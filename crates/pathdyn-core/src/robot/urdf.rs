@@ -56,6 +56,11 @@ pub fn chain_from_urdf_str(xml: &str, source: &str, base: Option<&str>, tip: Opt
     // urdf-rs accepted the text, so it is well-formed XML; our scanner reads it
     // again for what urdf-rs does not keep.
     let doc = scan_xml(xml).map_err(|(line, why)| err(format!("XML (line {line})"), why))?;
+    // urdf-rs drops tokens of a vector that are not numbers ("0 0 x 1" reads as
+    // three numbers): check every number ourselves.
+    if let Some((element, reason)) = find_bad_number(&doc) {
+        return Err(err(element, reason));
+    }
     build_chain(&robot, &doc, base, tip).map_err(|(element, reason)| err(element, reason))
 }
 
@@ -476,6 +481,17 @@ fn locate_urdf_rs_error(xml: &str, msg: &str) -> (String, String) {
     if doc.name != "robot" {
         return (format!("<{}> (line {})", doc.name, doc.line), "the root element must be <robot>".into());
     }
+    let msg = msg.strip_prefix("custom: ").unwrap_or(msg);
+    if msg.contains("float") || msg.contains("vector element count") {
+        if let Some(found) = find_bad_number(&doc) {
+            return found;
+        }
+    }
+    if let Some(value) = between(msg, "unknown variant `", "`") {
+        if let Some(el) = find_value(&doc, value) {
+            return (el, msg.to_string());
+        }
+    }
     if let Some(field) = between(msg, "missing field `", "`") {
         if let Some(el) = find_missing(&doc, field) {
             return (el, format!("the required `{field}` is missing (urdf-rs: {msg})"));
@@ -492,6 +508,86 @@ fn between<'a>(s: &'a str, start: &str, end: &str) -> Option<&'a str> {
     let i = s.find(start)? + start.len();
     let j = s[i..].find(end)? + i;
     Some(&s[i..j])
+}
+
+/// Numeric attributes: name and how many numbers (0: one, a scalar).
+const NUMERIC: &[(&str, usize)] = &[
+    ("xyz", 3),
+    ("rpy", 3),
+    ("quat_xyzw", 4),
+    ("size", 3),
+    ("scale", 3),
+    ("rgba", 4),
+    ("value", 0),
+    ("ixx", 0),
+    ("ixy", 0),
+    ("ixz", 0),
+    ("iyy", 0),
+    ("iyz", 0),
+    ("izz", 0),
+    ("lower", 0),
+    ("upper", 0),
+    ("effort", 0),
+    ("velocity", 0),
+    ("acceleration", 0),
+    ("deceleration", 0),
+    ("jerk", 0),
+    ("damping", 0),
+    ("friction", 0),
+    ("radius", 0),
+    ("length", 0),
+    ("multiplier", 0),
+    ("offset", 0),
+    ("rising", 0),
+    ("falling", 0),
+    ("soft_lower_limit", 0),
+    ("soft_upper_limit", 0),
+    ("k_position", 0),
+    ("k_velocity", 0),
+];
+
+/// Depth-first over the descendants of the top-level `<link>`s and
+/// `<joint>`s: the first `(element description, inner element)` for which
+/// `hit` says something.
+fn find_in_links_joints(doc: &XmlElem, hit: &dyn Fn(&XmlElem) -> Option<String>) -> Option<(String, String)> {
+    fn walk(e: &XmlElem, hit: &dyn Fn(&XmlElem) -> Option<String>) -> Option<(String, usize, String)> {
+        if let Some(why) = hit(e) {
+            return Some((e.name.clone(), e.line, why));
+        }
+        e.children.iter().find_map(|c| walk(c, hit))
+    }
+    doc.children.iter().filter(|e| e.name == "link" || e.name == "joint").find_map(|top| {
+        let (inner, line, why) = walk(top, hit)?;
+        let head = format!("{} \"{}\"", top.name, top.attr("name").unwrap_or("?"));
+        let el =
+            if inner == top.name { format!("{head} (line {line})") } else { format!("{head} <{inner}> (line {line})") };
+        Some((el, why))
+    })
+}
+
+/// A numeric attribute that does not hold the right count of numbers.
+fn find_bad_number(doc: &XmlElem) -> Option<(String, String)> {
+    find_in_links_joints(doc, &|e| {
+        e.attrs.iter().find_map(|(k, v)| {
+            let &(_, count) = NUMERIC.iter().find(|(n, _)| n == k)?;
+            let tokens: Vec<&str> = v.split_whitespace().collect();
+            let numbers = tokens.iter().all(|t| t.parse::<f64>().is_ok());
+            let want = count.max(1);
+            if numbers && tokens.len() == want {
+                return None;
+            }
+            Some(if want == 1 {
+                format!("`{k}=\"{v}\"` is not a number")
+            } else {
+                format!("`{k}=\"{v}\"` is not {want} numbers")
+            })
+        })
+    })
+}
+
+/// The first element with an attribute of value `value`.
+fn find_value(doc: &XmlElem, value: &str) -> Option<String> {
+    find_in_links_joints(doc, &|e| e.attrs.iter().any(|(_, v)| v == value).then(String::new)).map(|(el, _)| el)
 }
 
 /// Attributes or child elements urdf-rs requires, by element.
@@ -526,23 +622,11 @@ const REQUIRED: &[(&str, &str)] = &[
 
 /// The first top-level `<link>`/`<joint>` lacking `field` somewhere inside.
 fn find_missing(doc: &XmlElem, field: &str) -> Option<String> {
-    fn lacks(e: &XmlElem, field: &str) -> Option<(String, usize)> {
+    find_in_links_joints(doc, &|e| {
         let required = REQUIRED.iter().any(|&(el, f)| el == e.name && f == field);
-        if required && e.attr(field).is_none() && e.child(field).is_none() {
-            return Some((e.name.clone(), e.line));
-        }
-        e.children.iter().find_map(|c| lacks(c, field))
-    }
-    doc.children.iter().filter(|e| e.name == "link" || e.name == "joint").find_map(|top| {
-        let (inner, line) = lacks(top, field)?;
-        let name = top.attr("name").unwrap_or("?");
-        let head = format!("{} \"{name}\"", top.name);
-        Some(if inner == top.name {
-            format!("{head} (line {line})")
-        } else {
-            format!("{head} <{inner}> (line {line})")
-        })
+        (required && e.attr(field).is_none() && e.child(field).is_none()).then(String::new)
     })
+    .map(|(el, _)| el)
 }
 
 // ---------------------------------------------------------------------------
