@@ -10,9 +10,10 @@ joint wrenches data.f, as JSON in crates/pathdyn-core/tests/data/pinocchio/.
 
 Before writing, the data is checked independently of the library under test:
 - every robot: M qdd + C qd + g == rnea (CRBA against RNEA), each joint's
-  torque equals the projection of its wrench data.f on the joint axis (so the
-  frame stated for data.f is the one used), the Jacobian against central
-  differences of the tip pose;
+  torque equals the projection of its wrench data.f on the joint axis, and at
+  rest the last joint's wrench is the last body's weight written in that
+  body's frame about its origin (so the frame stated for data.f is the one
+  used); the Jacobian against central differences of the tip pose;
 - the vertical arm: M, g, C qd, tau, tip pose and Jacobian against the
   closed-form Lagrange model written out below (C from Christoffel symbols of
   the closed-form M, its derivatives by complex step).
@@ -243,6 +244,16 @@ def generate(name, rng):
             assert axis is not None, s
             part = f[i][3:] if "R" in s else f[i][:3]
             note("tau_i vs axis . f_i", close(np.dot(axis, part), tau[i], 1e-12, f"{name}: tau_{i} vs axis . f"))
+        # The frame of data.f: at rest, the last joint carries the last body's
+        # weight: force R^T m (-gravity) in the body frame, moment c x force
+        # about the body origin (c the body's centre of mass in its frame).
+        pin.rnea(model, data, qp, np.zeros(n), np.zeros(n))
+        last = model.njoints - 1
+        body = model.inertias[last]
+        rot = data.oMi[last].rotation
+        f_expect = rot.T @ (body.mass * -model.gravity.linear)
+        w_expect = np.concatenate([f_expect, np.cross(body.lever, f_expect)])
+        note("static f_n vs weight", close(data.f[last].vector, w_expect, 1e-12, f"{name}: static last wrench"))
         h = 1e-6
         jfd = np.zeros((6, n))
         for k in range(n):

@@ -110,10 +110,10 @@ fn frames(chain: &Chain, q: &[f64]) -> (Vec<Isometry3<f64>>, Vec<Isometry3<f64>>
 fn point_jacobian(chain: &Chain, joints: &[Isometry3<f64>], p: &Vector3<f64>, upto: usize) -> DMatrix<f64> {
     let n = chain.dof();
     let mut jac = DMatrix::zeros(6, n);
-    for i in 0..=upto {
-        let a = joints[i].rotation * chain.joints[i].axis.into_inner();
-        let (v, w) = match chain.joints[i].kind {
-            JointKind::Revolute => (a.cross(&(p - joints[i].translation.vector)), a),
+    for (i, (x, joint)) in joints.iter().zip(&chain.joints).take(upto + 1).enumerate() {
+        let a = x.rotation * joint.axis.into_inner();
+        let (v, w) = match joint.kind {
+            JointKind::Revolute => (a.cross(&(p - x.translation.vector)), a),
             JointKind::Prismatic => (a, Vector3::zeros()),
         };
         jac.fixed_view_mut::<3, 1>(0, i).copy_from(&v);

@@ -22,7 +22,8 @@ fn ur5_from_world_to_tool0() {
     assert_eq!(masses, [3.7, 8.393, 2.275, 1.219, 1.219, 0.1879]);
     let effort: Vec<f64> = c.joints.iter().map(|j| j.limits.effort).collect();
     assert_eq!(effort, [150.0, 150.0, 150.0, 28.0, 28.0, 28.0]);
-    assert_eq!(c.joints[2].limits.upper, 3.14159265359);
+    // the file writes pi to 12 digits
+    assert_eq!(c.joints[2].limits.upper, "3.14159265359".parse::<f64>().unwrap());
     assert_eq!(c.joints[5].limits.velocity, 3.2);
     assert!(c.joints.iter().all(|j| j.limits.acceleration.is_infinite()));
     // tool0 is 0.0823 along the wrist-3 y axis, z turned onto that y
