@@ -19,6 +19,19 @@
 //!   fixed to `base`;
 //! - the tip frame is the tip link's frame in the last moving body.
 //!
+//! Checks: every number must parse and every number used must be finite
+//! (limits may be infinite); masses not negative, inertia tensors positive
+//! semi-definite and obeying the triangle inequality (slack
+//! [`crate::tol::INERTIA_REL`]); no link with two parents and no cycle; on
+//! the chain only revolute, continuous, prismatic and fixed joints, none a
+//! mimic. Off the chain any joint type is accepted (it is locked).
+//!
+//! Limits: a bound not written in `<limit>` is infinite, and so is every
+//! bound of a joint without `<limit>` (urdfdom would reject a revolute joint
+//! without `<limit>` and read a missing `lower`/`upper` as 0; we do not).
+//! Continuous joints have infinite `lower`/`upper`. `<dynamics>` damping and
+//! friction go to [`Joint::damping`] / [`Joint::friction`] (0 if absent).
+//!
 //! Frames follow [`super`]: joint `i`'s origin is its placement in the frame
 //! of moving body `i - 1` (the base link for `i = 0`), body `i`'s frame is the
 //! child link frame of joint `i`.
