@@ -241,9 +241,11 @@ fn power_balance_along_a_random_motion() {
     for arm in arms(&mut rng) {
         let n = arm.links.len() + 1;
         for _ in 0..5 {
-            let (q0, v, a, jk) = (rng.vec(n, -3.0, 3.0), rng.vec(n, -2.0, 2.0), rng.vec(n, -3.0, 3.0), rng.vec(n, -3.0, 3.0));
+            let (q0, v, a, jk) =
+                (rng.vec(n, -3.0, 3.0), rng.vec(n, -2.0, 2.0), rng.vec(n, -3.0, 3.0), rng.vec(n, -3.0, 3.0));
             let state = |t: f64| {
-                let q: Vec<f64> = (0..n).map(|i| q0[i] + v[i] * t + a[i] * t * t / 2.0 + jk[i] * t * t * t / 6.0).collect();
+                let q: Vec<f64> =
+                    (0..n).map(|i| q0[i] + v[i] * t + a[i] * t * t / 2.0 + jk[i] * t * t * t / 6.0).collect();
                 let qd: Vec<f64> = (0..n).map(|i| v[i] + a[i] * t + jk[i] * t * t / 2.0).collect();
                 let qdd: Vec<f64> = (0..n).map(|i| a[i] + jk[i] * t).collect();
                 (q, qd, qdd)
@@ -436,8 +438,5 @@ fn bad_input_gives_errors_not_panics() {
     ));
     assert!(matches!(paper_gravity(&arm, &[0.0, f64::NAN, 0.0]), Err(PaperError::NonFinite("q"))));
     // straight up: the tip height is stationary, the constraint degenerate
-    assert!(matches!(
-        paper_constraint_multiplier(&arm, &[0.0; 3], &[0.0; 3], &[0.0; 3]),
-        Err(PaperError::Singular(_))
-    ));
+    assert!(matches!(paper_constraint_multiplier(&arm, &[0.0; 3], &[0.0; 3], &[0.0; 3]), Err(PaperError::Singular(_))));
 }

@@ -6,9 +6,7 @@
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, Point3};
 use pathdyn_core::robot::builtin::{Link, VerticalArm};
-use pathdyn_core::robot::dynamics::{
-    coriolis_torques, crba, forward_dynamics, gravity_torques, rnea, Workspace,
-};
+use pathdyn_core::robot::dynamics::{coriolis_torques, crba, forward_dynamics, gravity_torques, rnea, Workspace};
 use pathdyn_core::robot::kinematics::{body_poses, tip_jacobian, tip_pose};
 use pathdyn_core::robot::paper::*;
 
