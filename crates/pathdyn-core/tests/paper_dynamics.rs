@@ -1,5 +1,7 @@
 //! Checks of the paper formulation (robot::paper) that need no RNEA: closed
 //! forms written by hand, conservation of energy, finite differences.
+// Body and joint indices are the mathematics here; keep them explicit.
+#![allow(clippy::needless_range_loop)]
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use pathdyn_core::robot::builtin::{Link, VerticalArm};

@@ -303,9 +303,9 @@ fn jacobian(arm: &VerticalArm, cfg: &Config) -> DMatrix<f64> {
     let r = com_positions(arm, cfg);
     let mut j = DMatrix::zeros(6 * (n + 1), n + 1);
     j[(5, 0)] = 1.0; // turret: ω_0 = q̇0 ẑ
-    for i in 1..=n {
+    for (i, ri) in r.iter().enumerate().skip(1) {
         let row = 6 * i;
-        let v0 = zx(&r[i]);
+        let v0 = zx(ri);
         j.fixed_view_mut::<3, 1>(row, 0).copy_from(&v0);
         j[(row + 5, 0)] = 1.0;
         for k in 1..=n {
@@ -500,6 +500,9 @@ pub fn paper_inverse_dynamics(
     Ok(mass_matrix(arm, &cfg) * DVector::from_column_slice(qdd) + bias(arm, &cfg, qd) + gravity(arm, &cfg))
 }
 
+/// The paper's `(A, B, C)` of eq. (11), in this order.
+pub type PathCoefficients = (DVector<f64>, DVector<f64>, DVector<f64>);
+
 /// The paper's path coefficients of eq. (11) at one point of a joint path
 /// with derivatives `dq = q'`, `ddq = q''`: `(A, B, C)` with `A = M_q q'/2`,
 /// `B = M_q q'' + h(q, q')`, `C = g(q)`, so that
@@ -509,7 +512,7 @@ pub fn paper_path_coefficients(
     q: &[f64],
     dq: &[f64],
     ddq: &[f64],
-) -> Result<(DVector<f64>, DVector<f64>, DVector<f64>), PaperError> {
+) -> Result<PathCoefficients, PaperError> {
     check(arm, "q", q)?;
     check(arm, "dq", dq)?;
     check(arm, "ddq", ddq)?;
