@@ -95,6 +95,18 @@
 //! The same differentiation once more gives `Wᵀ q'' = -ŵ(q, q')`, which is why
 //! `P b = P (M_q q'' + h) = β`.
 
+//!
+//! # Joint reactions (eqs. 5-8, 32)
+//!
+//! [`paper_joint_reactions`] goes the paper's other way: every body moves
+//! freely in `z` space and all joint constraints are kept, then eq. (6) gives
+//! the body accelerations and the multipliers, and `f^c = -W λ` the force and
+//! couple each joint transmits. Eq. (32) lists only distance constraints
+//! (three scalars for two links, which leave a free pair of bodies nine
+//! degrees of freedom, not three); we write all five scalar constraints of
+//! each revolute joint (common joint point, relative rotation about the axis
+//! only), so `W` is `6(n+1) x 5(n+1)` and `Wᵀ J = 0` (eq. 8).
+
 use super::builtin::VerticalArm;
 use super::DEFAULT_GRAVITY;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -470,8 +482,12 @@ fn gravity(arm: &VerticalArm, cfg: &Config) -> DVector<f64> {
 }
 
 /// The drive wrenches `f^a` of eq. (39) for joint torques `tau`, stacked:
-/// the turret gets `τ_0 ẑ`, link `i` the torque `(τ_i - τ_{i+1}) ŷ'` (sign as
-/// in the module doc), no forces. `Jᵀ f^a = τ`.
+/// each drive turns its child forward and its parent back, so the turret gets
+/// `τ_0 ẑ - τ_1 ŷ'` and link `i` the torque `(τ_i - τ_{i+1}) ŷ'`
+/// (`τ_{n+1} = 0`; sign as in the module doc), no forces. `Jᵀ f^a = τ`.
+/// The printed `f_0^a = (0, 0, 0, 0, 0, T_0)` omits the turret's `-τ_1 ŷ'`;
+/// `Jᵀ` does not see it (the turret turns about `ẑ` only), but the joint
+/// reactions of [`paper_joint_reactions`] do.
 pub fn paper_drive_wrenches(arm: &VerticalArm, q: &[f64], tau: &[f64]) -> Result<DVector<f64>, PaperError> {
     check(arm, "q", q)?;
     check(arm, "tau", tau)?;
@@ -479,6 +495,9 @@ pub fn paper_drive_wrenches(arm: &VerticalArm, q: &[f64], tau: &[f64]) -> Result
     let n = arm.links.len();
     let mut f = DVector::zeros(6 * (n + 1));
     f[5] = tau[0];
+    if n > 0 {
+        f.fixed_rows_mut::<3>(3).axpy(-tau[1], &cfg.y, 1.0);
+    }
     for i in 1..=n {
         let next = if i < n { tau[i + 1] } else { 0.0 };
         f.fixed_rows_mut::<3>(6 * i + 3).copy_from(&((tau[i] - next) * cfg.y));
@@ -657,4 +676,167 @@ pub fn paper_constraint_projector(arm: &VerticalArm, q: &[f64]) -> Result<DMatri
         return Err(PaperError::Singular("W^T M_q^-1 W"));
     }
     Ok(&w * minv_w.transpose() / s)
+}
+
+/// Number of scalar constraints of one revolute joint: the joint point is
+/// shared (3) and the relative angular velocity lies along the axis (2).
+pub const CONSTRAINTS_PER_JOINT: usize = 5;
+
+/// What joint `j` transmits from its parent (the ground for joint 0) to its
+/// child body `j`, inertial frame: the constraint force acting at the joint
+/// point and the constraint torque (a couple, perpendicular to the joint
+/// axis). The drive torque `τ_j` along the axis comes on top.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointReaction {
+    /// Constraint force on the child at the joint point, N.
+    pub force: Vector3<f64>,
+    /// Constraint torque on the child, N m, perpendicular to the axis.
+    pub torque: Vector3<f64>,
+}
+
+/// The bodies moving freely in `z` space, held together by all joint
+/// constraints (eqs. 5-7; the paper's eq. 32 keeps only the distances, we
+/// keep every constraint of a revolute joint): the result of the KKT solve of
+/// eq. (6).
+#[derive(Clone, Debug, PartialEq)]
+pub struct JointReactions {
+    /// Body accelerations `z̈ = (a_C0, α_0, ..., a_Cn, α_n)`.
+    pub zdd: DVector<f64>,
+    /// The multipliers, [`CONSTRAINTS_PER_JOINT`] per joint, joint 0 first
+    /// (3 for the joint point, 2 for the axis); `f^c = -W λ`.
+    pub lambda: DVector<f64>,
+    /// Per joint, the force and torque it transmits to its child.
+    pub joints: Vec<JointReaction>,
+}
+
+/// The constraint Jacobian `W` (`6(n+1) x 5(n+1)`) of all joints in body
+/// space and `ŵ` (length `5(n+1)`), so that `Φ̇ = Wᵀ ż = 0` and
+/// `Φ̈ = Wᵀ z̈ + ŵ = 0` (eq. 5; no explicit time dependence, `w̄ = 0`).
+///
+/// Joint `j` joins body `p = j - 1` (none: the ground, for `j = 0`) and body
+/// `j` at the joint point `r_Jj` (`r_J0 = r_J1 = 0`,
+/// `r_Jj = Σ_{k<j} l_k e_k`). With `ρ_b = r_Jj - r_Cb`, fixed in body `b`:
+///
+/// - point (3 rows, child minus parent): `Φ̇ = v_Cj + ω_j × ρ_j - v_Cp - ω_p × ρ_p`,
+///   so `W` holds `E`, `ρ̃_j` in the child's rows and `-E`, `-ρ̃_p` in the
+///   parent's (`ω × ρ = -ρ̃ ω`); differentiating with `ρ̇_b = ω_b × ρ_b`,
+///   `ŵ = ω_j × (ω_j × ρ_j) - ω_p × (ω_p × ρ_p)`;
+/// - axis (2 rows): `Φ̇ = u_k · (ω_j - ω_p)` for two unit vectors `u_k`
+///   perpendicular to the axis and fixed in the parent (joint 0: `x̂`, `ŷ`;
+///   joint 1: `(cos q0, sin q0, 0)`, `ẑ` of the turret; joint `j >= 2`:
+///   `e_{j-1}`, `t_{j-1}` of link `j - 1`); with `u̇_k = ω_p × u_k`,
+///   `ŵ = (ω_p × u_k) · (ω_j - ω_p)`.
+///
+/// `Wᵀ J = 0` (eq. 8): every joint motion satisfies the constraints.
+pub fn paper_joint_constraints(
+    arm: &VerticalArm,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<(DMatrix<f64>, DVector<f64>), PaperError> {
+    check(arm, "q", q)?;
+    check(arm, "qd", qd)?;
+    let cfg = Config::new(arm, q);
+    let zd = jacobian(arm, &cfg) * DVector::from_column_slice(qd);
+    Ok(joint_constraints(arm, &cfg, &zd))
+}
+
+fn joint_constraints(arm: &VerticalArm, cfg: &Config, zd: &DVector<f64>) -> (DMatrix<f64>, DVector<f64>) {
+    let n = arm.links.len();
+    let nc = CONSTRAINTS_PER_JOINT;
+    let r = com_positions(arm, cfg);
+    let omega = |b: usize| -> Vector3<f64> { zd.fixed_rows::<3>(6 * b + 3).into_owned() };
+    let mut w = DMatrix::zeros(6 * (n + 1), nc * (n + 1));
+    let mut what = DVector::zeros(nc * (n + 1));
+    let mut joint = Vector3::zeros(); // r_Jj
+    for jn in 0..=n {
+        if jn >= 2 {
+            joint += arm.links[jn - 2].length * cfg.e[jn - 2];
+        }
+        let col = nc * jn;
+        let rho_c = joint - r[jn];
+        let wc = omega(jn);
+        w.fixed_view_mut::<3, 3>(6 * jn, col).copy_from(&Matrix3::identity());
+        w.fixed_view_mut::<3, 3>(6 * jn + 3, col).copy_from(&tilde(&rho_c));
+        let mut wh = wc.cross(&wc.cross(&rho_c));
+        let (wp, u) = if jn == 0 {
+            (Vector3::zeros(), [Vector3::x(), Vector3::y()])
+        } else {
+            let p = jn - 1;
+            let rho_p = joint - r[p];
+            let wp = omega(p);
+            w.fixed_view_mut::<3, 3>(6 * p, col).copy_from(&(-Matrix3::identity()));
+            w.fixed_view_mut::<3, 3>(6 * p + 3, col).copy_from(&(-tilde(&rho_p)));
+            wh -= wp.cross(&wp.cross(&rho_p));
+            let u = if jn == 1 {
+                [Vector3::new(cfg.c0, cfg.s0, 0.0), Vector3::z()]
+            } else {
+                [cfg.e[jn - 2], cfg.t[jn - 2]]
+            };
+            for (k, uk) in u.iter().enumerate() {
+                w.fixed_view_mut::<3, 1>(6 * p + 3, col + 3 + k).copy_from(&(-uk));
+            }
+            (wp, u)
+        };
+        what.fixed_rows_mut::<3>(col).copy_from(&wh);
+        for (k, uk) in u.iter().enumerate() {
+            w.fixed_view_mut::<3, 1>(6 * jn + 3, col + 3 + k).copy_from(uk);
+            what[col + 3 + k] = wp.cross(uk).dot(&(wc - wp));
+        }
+    }
+    (w, what)
+}
+
+/// Joint reaction forces by the paper's route (eqs. 5-7): all bodies free in
+/// `z` space, all joint constraints kept, drive wrenches `f^a` of eq. (39)
+/// from `tau`, gravity `f^e`; solves eq. (6),
+/// `[M W; Wᵀ 0] (z̈; λ) = (f^e + f^a - Ṁ ż; -ŵ)`, by LU. (`M` itself is
+/// singular, the turret has no mass and the links no axial inertia, so
+/// eq. (7) with `M⁻¹` does not apply; the KKT matrix is regular because
+/// `M_q = Jᵀ M J` is.) From `f^c = -W λ`: joint `j` gives its child the
+/// force `-λ_{5j..5j+3}` and the torque `-(λ_{5j+3} u_1 + λ_{5j+4} u_2)`.
+pub fn paper_joint_reactions(
+    arm: &VerticalArm,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> Result<JointReactions, PaperError> {
+    check(arm, "q", q)?;
+    check(arm, "qd", qd)?;
+    check(arm, "tau", tau)?;
+    let cfg = Config::new(arm, q);
+    let n = arm.links.len();
+    let nz = 6 * (n + 1);
+    let nl = CONSTRAINTS_PER_JOINT * (n + 1);
+    let zd = jacobian(arm, &cfg) * DVector::from_column_slice(qd);
+    let (w, what) = joint_constraints(arm, &cfg, &zd);
+    let mut k = DMatrix::zeros(nz + nl, nz + nl);
+    k.view_mut((0, 0), (nz, nz)).copy_from(&body_mass_matrix(arm, &cfg));
+    k.view_mut((0, nz), (nz, nl)).copy_from(&w);
+    k.view_mut((nz, 0), (nl, nz)).copy_from(&w.transpose());
+    let fa = paper_drive_wrenches(arm, q, tau)?;
+    let mut rhs = DVector::zeros(nz + nl);
+    rhs.rows_mut(0, nz).copy_from(&(paper_applied_forces(arm) + fa - body_mass_matrix_rate(arm, &cfg, &zd) * &zd));
+    rhs.rows_mut(nz, nl).copy_from(&(-what));
+    let sol = k.lu().solve(&rhs).ok_or(PaperError::Singular("KKT matrix of the joint constraints"))?;
+    if sol.iter().any(|x| !x.is_finite()) {
+        return Err(PaperError::Singular("KKT matrix of the joint constraints"));
+    }
+    let lambda = sol.rows(nz, nl).into_owned();
+    let com = com_positions(arm, &cfg);
+    let mut joints = Vec::with_capacity(n + 1);
+    let mut joint = Vector3::zeros(); // r_Jj
+    for (j, com_j) in com.iter().enumerate() {
+        if j >= 2 {
+            joint += arm.links[j - 2].length * cfg.e[j - 2];
+        }
+        let c = CONSTRAINTS_PER_JOINT * j;
+        let fc = -(w.columns(c, CONSTRAINTS_PER_JOINT) * lambda.rows(c, CONSTRAINTS_PER_JOINT));
+        // the child's rows of -W λ_j: the force, and its torque about C_j,
+        // which is ρ_j × F plus the couple N
+        let force: Vector3<f64> = fc.fixed_rows::<3>(6 * j).into_owned();
+        let torque_c: Vector3<f64> = fc.fixed_rows::<3>(6 * j + 3).into_owned();
+        let rho = joint - com_j;
+        joints.push(JointReaction { force, torque: torque_c - rho.cross(&force) });
+    }
+    Ok(JointReactions { zdd: sol.rows(0, nz).into_owned(), lambda, joints })
 }
