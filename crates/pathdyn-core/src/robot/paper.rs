@@ -40,7 +40,9 @@
 //! - Eq. (39): a drive torque `τ_i` of joint `i >= 1` turns link `i` about `+ŷ'`
 //!   and link `i - 1` back, so link `i` receives the torque `(τ_i - τ_{i+1}) ŷ'`
 //!   (`τ_{n+1} = 0`); the printed `(T_{a(i+1)} - T_{ai})` is the same torque
-//!   for drive torques counted about `-ŷ'`, i.e. conjugate to `q̄`.
+//!   for drive torques counted about `-ŷ'`, i.e. conjugate to `q̄`. The printed
+//!   turret load `(0, 0, 0, 0, 0, T_0)` lacks the back torque `-τ_1 ŷ'` of
+//!   drive 1; `Jᵀ` does not see it, the joint reactions do.
 //!
 //! # Equations of motion
 //!
@@ -79,12 +81,12 @@
 //! `f^c = β ṡ² + γ - P τ`, `β = W S⁻¹ [Wᵀ M_q⁻¹ h(q, q') - ŵ(q, q')]`,
 //! `γ = P g`, `P = W S⁻¹ Wᵀ M_q⁻¹`.
 //!
-//! These are eq. (12)'s `β` and `γ` (joint-space versions; the paper's live in
-//! the `6 n_c` body space, ours are their `Jᵀ`-free analogues with `W` a joint
-//! column), and eq. (12)'s `τ(s) = -P J ᵀ f^a = -P τ`. So the printed relation
-//! `f^c + β ṡ² + γ = τ(s)` should read `f^c = β ṡ² + γ + τ(s)`: the signs of
-//! `β` and `γ` as printed in their definitions agree with eq. (7), the
-//! relation that combines them does not.
+//! These are eq. (12)'s `β` and `γ`, written in joint space (`W` a column
+//! over the joints, `f^c` joint torques; eq. (12) counts them in `ℜ^{6 n_c}`
+//! but already uses `Wᵀ M_q⁻¹ W`), and eq. (12)'s `τ(s) = -P Jᵀ f^a = -P τ`.
+//! So the printed relation `f^c + β ṡ² + γ = τ(s)` should read
+//! `f^c = β ṡ² + γ + τ(s)`: the printed definitions of `β` and `γ` agree in
+//! sign with eq. (7), the relation that combines them does not.
 //!
 //! How we use it ([`paper_constraint_coefficients`]): if the drives supply
 //! only the part of the needed torque `τ_needed = a s̈ + b ṡ² + c` tangent to
@@ -94,7 +96,6 @@
 //! `a = M_q q'`, so `P a = W S⁻¹ Wᵀ q'`, and `Wᵀ q' = dΦ/ds = 0` on the path.
 //! The same differentiation once more gives `Wᵀ q'' = -ŵ(q, q')`, which is why
 //! `P b = P (M_q q'' + h) = β`.
-
 //!
 //! # Joint reactions (eqs. 5-8, 32)
 //!
