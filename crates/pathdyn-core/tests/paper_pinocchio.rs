@@ -1,13 +1,13 @@
-//! The paper formulation (robot::paper) against Pinocchio 4.1 (RNEA, CRBA and
-//! the joint forces of RNEA
-//! on the URDF twin of the vertical arm, written independently of
-//! `vertical_arm_urdf` by the script below). The numbers are Pinocchio's
+//! The paper formulation (robot::paper) against Pinocchio 4.1 (RNEA torques,
+//! CRBA, and the joint forces `data.f` of RNEA) on the URDF twin of the
+//! vertical arm, written independently of `vertical_arm_urdf` by the script
+//! below. The numbers are Pinocchio's
 //! output, pasted with full precision; regenerate by running the script
 //! (python3, numpy, pin) and replacing the table.
 //!
 //! ```python
 //! # Reference data for crates/pathdyn-core/tests/paper_pinocchio.rs:
-//! # Pinocchio 4.1 RNEA/CRBA on the URDF twin of three vertical arms.
+//! # Pinocchio 4.1 RNEA/CRBA/joint forces on the URDF twin of three vertical arms.
 //! import numpy as np, pinocchio as pin
 //!
 //! ARMS = [  # (base_inertia, [(length, com, mass, inertia or None)])
@@ -46,7 +46,6 @@
 //!         M = pin.crba(model, data, qc)
 //!         M = np.triu(M) + np.triu(M, 1).T
 //!         # what each joint passes to its subtree, world axes, about the joint point
-//!         pin.forwardKinematics(model, data, qc)
 //!         react = []
 //!         pin.rnea(model, data, qc, qd, qdd)
 //!         for i in range(1, model.njoints):
