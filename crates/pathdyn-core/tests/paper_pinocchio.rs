@@ -46,6 +46,8 @@
 //!         M = pin.crba(model, data, qc)
 //!         M = np.triu(M) + np.triu(M, 1).T
 //!         # what each joint passes to its subtree, world axes, about the joint point
+//!         # (crba leaves data.oMi in its own state: place the joints again)
+//!         pin.forwardKinematics(model, data, qc)
 //!         react = []
 //!         pin.rnea(model, data, qc, qd, qdd)
 //!         for i in range(1, model.njoints):
