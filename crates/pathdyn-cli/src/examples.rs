@@ -5,13 +5,9 @@ use crate::output::write_atomic;
 use anyhow::{bail, Result};
 use std::path::{Path, PathBuf};
 
-/// The UR5 URDF, once `robots/ur5.urdf` exists in the repository.
-///
-/// PLACEHOLDER until that file is merged: then this becomes
-/// `Some(include_str!("../../../robots/ur5.urdf"))`. While it is `None`,
-/// `pathdyn examples ur5-joint-waypoints --out DIR` writes the problem and
-/// its waypoints and says that `ur5.urdf` must be supplied.
-pub const UR5_URDF: Option<&str> = None;
+/// The UR5 URDF of the repository's `robots/` folder, which the UR5 example
+/// refers to.
+pub const UR5_URDF: &str = include_str!("../../../robots/ur5.urdf");
 
 /// The file name the UR5 example's problem refers to.
 pub const UR5_URDF_NAME: &str = "ur5.urdf";
@@ -115,8 +111,6 @@ pub struct Written {
     pub problem: PathBuf,
     /// All files written, the problem first.
     pub files: Vec<PathBuf>,
-    /// Files the example needs that the binary does not carry.
-    pub missing: Vec<String>,
 }
 
 /// Write the example's files into `dir` (created if needed). Existing files
@@ -127,12 +121,8 @@ pub fn write_example(example: &Example, dir: &Path, force: bool) -> Result<Writt
     for (name, text) in example.data {
         files.push((dir.join(name), text));
     }
-    let mut missing = Vec::new();
     if example.needs_ur5 {
-        match UR5_URDF {
-            Some(text) => files.push((dir.join(UR5_URDF_NAME), text)),
-            None => missing.push(UR5_URDF_NAME.to_string()),
-        }
+        files.push((dir.join(UR5_URDF_NAME), UR5_URDF));
     }
     if !force {
         if let Some((p, _)) = files.iter().find(|(p, _)| p.exists()) {
@@ -142,5 +132,5 @@ pub fn write_example(example: &Example, dir: &Path, force: bool) -> Result<Writt
     for (p, text) in &files {
         write_atomic(p, text.as_bytes())?;
     }
-    Ok(Written { problem: files[0].0.clone(), files: files.into_iter().map(|(p, _)| p).collect(), missing })
+    Ok(Written { problem: files[0].0.clone(), files: files.into_iter().map(|(p, _)| p).collect() })
 }

@@ -125,12 +125,6 @@ fn run(command: Command) -> Result<()> {
             for f in &w.files {
                 println!("wrote {}", f.display());
             }
-            for m in &w.missing {
-                eprintln!(
-                    "warning: this example needs {m}, which this build of pathdyn does not carry; put it into {}",
-                    dir.display()
-                );
-            }
             println!("run it: pathdyn solve {} -o {}", w.problem.display(), dir.join("result.json").display());
             Ok(())
         }

@@ -175,14 +175,8 @@ fn every_example_is_written_and_validates() {
         assert!(stderr(&again).contains("--force"));
 
         let v = run(&["validate", dir.join("problem.toml").to_str().unwrap()]);
-        if name == "ur5-joint-waypoints" && pathdyn_cli::examples::UR5_URDF.is_none() {
-            // Until robots/ur5.urdf is merged the binary does not carry it.
-            assert_eq!(v.status.code(), Some(2));
-            assert!(stderr(&v).contains("robot.urdf") && stderr(&v).contains("ur5.urdf"), "{}", stderr(&v));
-        } else {
-            assert!(v.status.success(), "{name}: {}", stderr(&v));
-            assert!(String::from_utf8_lossy(&v.stdout).contains("valid"));
-        }
+        assert!(v.status.success(), "{name}: {}", stderr(&v));
+        assert!(String::from_utf8_lossy(&v.stdout).contains("valid"));
     }
     let o = run(&["examples", "no-such-example", "--out", tmp.path().to_str().unwrap()]);
     assert_eq!(o.status.code(), Some(1));
