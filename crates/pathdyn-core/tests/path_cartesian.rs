@@ -219,7 +219,7 @@ fn spiral_matches_scipy_quadrature_and_eq_35() {
         for sample in sp["samples"].as_array().unwrap() {
             let s = num(&sample["s"]);
             let r = spiral.eval(s).r;
-            assert!((r - vec3(&sample["r"])).norm() < 1e-11, "r({s}) = {r} vs scipy {}", vec3(&sample["r"]));
+            assert!((r - vec3(&sample["r"])).norm() < 1e-12, "r({s}) = {r} vs scipy {}", vec3(&sample["r"]));
         }
         // Ends of eq. (35) with sin in eta: phi = 0 and phi = 2 pi turns.
         let [x0, y0] = spiral.start();
@@ -263,7 +263,7 @@ fn points_path_matches_scipy_and_passes_through_the_points() {
         }
         for sample in pv["samples"].as_array().unwrap() {
             let s = num(&sample["s"]);
-            assert!((path.eval(s).r - vec3(&sample["r"])).norm() < 1e-11, "r({s}) vs scipy");
+            assert!((path.eval(s).r - vec3(&sample["r"])).norm() < 1e-12, "r({s}) vs scipy");
         }
     }
     // Two points: a straight line, length the distance.

@@ -7,7 +7,8 @@
 //! left breakpoint, so `S(t)` is smooth inside each interval and continuous
 //! across breakpoints. `t(s)` is found by Newton's method on `S(t) - s = 0`
 //! (`S' = |p'|`) inside the interval's bracket, with bisection whenever a
-//! Newton step leaves the bracket.
+//! Newton step leaves the bracket, starting from the cubic Hermite
+//! interpolant of `t(s)` on the interval (so one or two steps suffice).
 
 use super::PathError;
 
@@ -68,6 +69,8 @@ pub(crate) fn gauss16(f: &impl Fn(f64) -> f64, a: f64, b: f64) -> f64 {
 pub(crate) struct ArcTable {
     t: Vec<f64>,
     s: Vec<f64>,
+    /// Speed `|p'|` at the breakpoints (slopes of the first guess).
+    v: Vec<f64>,
     /// Smallest speed seen at any quadrature node (for cusp detection).
     pub(crate) min_speed: f64,
 }
@@ -113,7 +116,8 @@ impl ArcTable {
                 min_speed = min_speed.min(speed(c - h * x)).min(speed(c + h * x));
             }
         }
-        Ok(Self { t, s, min_speed })
+        let v = t.iter().map(|&x| speed(x)).collect();
+        Ok(Self { t, s, v, min_speed })
     }
 
     /// Total arc length.
@@ -130,6 +134,9 @@ impl ArcTable {
 
     /// The parameter `t` with `S(t) = s`, for `s` in `[0, length]` (clamped).
     pub(crate) fn invert(&self, speed: &impl Fn(f64) -> f64, s: f64) -> f64 {
+        if s.is_nan() {
+            return s;
+        }
         let s = s.clamp(0.0, self.length());
         let last = self.t.len() - 2;
         let k = self.s[1..=last].partition_point(|&b| b <= s);
@@ -142,13 +149,25 @@ impl ArcTable {
         if s >= s1 {
             return hi;
         }
-        // Linear interpolation as the first guess.
-        let mut t = lo + (hi - lo) * (s - s0) / (s1 - s0);
-        // Absolute convergence level in t: a few ulps of the parameter.
+        // First guess: the cubic Hermite interpolant of t(s) on the interval
+        // (dt/ds = 1/|p'| at its ends), error O(h^4); linear if that fails.
+        let (h, u) = (s1 - s0, (s - s0) / (s1 - s0));
+        let (m0, m1) = (h / self.v[k], h / self.v[k + 1]);
+        let (u2, u3) = (u * u, u * u * u);
+        let mut t = (2.0 * u3 - 3.0 * u2 + 1.0) * lo
+            + (u3 - 2.0 * u2 + u) * m0
+            + (-2.0 * u3 + 3.0 * u2) * hi
+            + (u3 - u2) * m1;
+        if !(t > lo && t < hi) {
+            t = lo + (hi - lo) * u;
+        }
+        // |S(t) - s| at this level is rounding: t is as accurate as f64 allows.
+        let s_tol = 2.0 * f64::EPSILON * s1;
+        // Convergence level in t: a few ulps of the parameter.
         let t_tol = 4.0 * f64::EPSILON * lo.abs().max(hi.abs()).max(hi - lo);
         for _ in 0..MAX_NEWTON {
             let g = s0 + gauss16(speed, base, t) - s;
-            if g == 0.0 {
+            if g.abs() <= s_tol {
                 return t;
             }
             if g < 0.0 {
