@@ -154,10 +154,8 @@ impl ArcTable {
         let (h, u) = (s1 - s0, (s - s0) / (s1 - s0));
         let (m0, m1) = (h / self.v[k], h / self.v[k + 1]);
         let (u2, u3) = (u * u, u * u * u);
-        let mut t = (2.0 * u3 - 3.0 * u2 + 1.0) * lo
-            + (u3 - 2.0 * u2 + u) * m0
-            + (-2.0 * u3 + 3.0 * u2) * hi
-            + (u3 - u2) * m1;
+        let mut t =
+            (2.0 * u3 - 3.0 * u2 + 1.0) * lo + (u3 - 2.0 * u2 + u) * m0 + (-2.0 * u3 + 3.0 * u2) * hi + (u3 - u2) * m1;
         if !(t > lo && t < hi) {
             t = lo + (hi - lo) * u;
         }

@@ -1,20 +1,5 @@
-//! Cartesian paths of the tool tip, parameterised by arc length `s` in metres.
-//!
-//! Each path gives, for `s` in `[0, length]`, the point `r(s)`, the unit
-//! tangent `r'(s)` and `r''(s)` (the curvature vector, normal to `r'`).
-//! Values of `s` outside `[0, length]` are clamped to it.
-//!
-//! Line and circle are parameterised by arc length in closed form. The spiral
-//! and the points path are curves `p(t)` in another parameter `t`; for them
-//! `s(t)` is tabulated by Gauss-Legendre quadrature (see `arclength`), `t(s)`
-//! is found by safeguarded Newton, and with `v = |p'(t)|`, `T = p'/v`:
-//!
-//! ```text
-//! r'  = p' / v
-//! r'' = (p'' - (p'' . T) T) / v^2
-//! ```
-//!
-//! (from `d/ds = (1/v) d/dt` and `dv/dt = p'' . T`).
+//! Cartesian paths of the tool tip, parameterised by arc length `s` in metres
+//! (the formulas are in the documentation of the `path` module and of each type).
 
 use nalgebra::Vector3;
 use std::cell::Cell;
@@ -95,7 +80,7 @@ impl Line {
         finite3(&to, "to")?;
         let d = to - from;
         let length = d.norm();
-        if !(length > 0.0) || !length.is_finite() {
+        if length == 0.0 || !length.is_finite() {
             return Err(PathError::ZeroLength);
         }
         Ok(Self { from, to, tangent: d / length, length })
@@ -167,7 +152,7 @@ impl Circle {
         finite(start_angle, "start_angle")?;
         positive(turns, "turns")?;
         let nn = normal.norm();
-        if !(nn > 0.0) || !nn.is_finite() {
+        if nn == 0.0 || !nn.is_finite() {
             return Err(PathError::ZeroNormal);
         }
         let n = normal / nn;
@@ -229,8 +214,9 @@ impl Circle {
 /// ```
 ///
 /// `|p'|` is eq. (35)'s `ds/dphi` (`k` is its `Delta xi / 2 pi`); the arc
-/// length is its integral (by quadrature, being elliptic), and `r'`, `r''`
-/// follow from the module formulas, which are eq. (36) re-derived with `sin`.
+/// length is its integral (by quadrature, being elliptic), and
+/// `r' = p'/|p'|`, `r'' = (p'' - (p''.T) T)/|p'|^2` (`T = r'`), which is
+/// eq. (36) re-derived with `sin` (the seed's `phi'` is `1/|p'|`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Spiral {
     start: [f64; 2],
@@ -376,8 +362,11 @@ impl PointsPath {
             t.push(last + d.norm());
         }
         let total = t[t.len() - 1];
+        if !total.is_finite() {
+            return Err(PathError::NonFinite { field: "points (chord length overflows)", index: 0 });
+        }
         for i in 1..t.len() {
-            if !(t[i] - t[i - 1] > POINT_REPEAT_REL * total) {
+            if t[i] - t[i - 1] <= POINT_REPEAT_REL * total {
                 return Err(PathError::RepeatedPoint { index: i });
             }
         }
@@ -385,7 +374,7 @@ impl PointsPath {
         let hint = Cell::new(0usize);
         let speed = |x: f64| Self::speed_of(&spline, &hint, x);
         let table = ArcTable::new(&speed, &t)?;
-        if !(table.min_speed > CUSP_REL) {
+        if table.min_speed.is_nan() || table.min_speed <= CUSP_REL {
             // The chord parameter makes |p'| about 1; far below means a cusp.
             return Err(PathError::Degenerate(format!(
                 "the spline through the points has a cusp (speed {} per unit chord)",

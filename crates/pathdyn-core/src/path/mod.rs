@@ -11,6 +11,27 @@
 //!
 //! Both kinds sample onto the solver's even grid ([`JointPath::sample`],
 //! [`CartesianPath::sample`], [`even_grid`]).
+//!
+//! # Arc length
+//!
+//! Line and circle are parameterised by arc length in closed form. The spiral
+//! and the points path are curves `p(t)` in another parameter `t` (the
+//! spiral's angle, the points spline's chord length). For them
+//! `S(t) = integral_{t_0}^{t} |p'|` is tabulated at breakpoints by composite
+//! 16-point Gauss-Legendre quadrature, each interval (initially a quarter turn,
+//! or a knot interval) halved until the rule on it agrees with the rule on its
+//! halves to [`ARC_QUAD_REL`]; between breakpoints `S` is the 16-point rule
+//! from the left breakpoint. `t(s)` solves `S(t) = s` by Newton's method
+//! (`S' = |p'|`) from a cubic Hermite first guess, safeguarded by bisection
+//! within the interval. Then, with `v = |p'(t)|` and `T = p'/v`,
+//!
+//! ```text
+//! r'(s)  = p' / v
+//! r''(s) = (p'' - (p'' . T) T) / v^2
+//! ```
+//!
+//! (from `d/ds = (1/v) d/dt` and `dv/dt = p'' . T`). `s` outside
+//! `[0, length]` is clamped to it.
 
 mod arclength;
 mod cartesian;

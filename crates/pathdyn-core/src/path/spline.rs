@@ -1,45 +1,4 @@
-//! Cubic splines with not-a-knot ends, built exactly as
-//! `scipy.interpolate.CubicSpline(x, y)` (its default `bc_type='not-a-knot'`).
-//!
-//! The spline is stored in Hermite form turned into local power form: on the
-//! interval `[x_i, x_{i+1}]`, with `h = x - x_i`,
-//!
-//! ```text
-//! y(x) = c0 h^3 + c1 h^2 + c2 h + c3
-//! ```
-//!
-//! where, with the knot slopes `m_i = y'(x_i)`, `dx_i = x_{i+1} - x_i` and
-//! `d_i = (y_{i+1} - y_i) / dx_i`,
-//!
-//! ```text
-//! t  = (m_i + m_{i+1} - 2 d_i) / dx_i
-//! c0 = t / dx_i,   c1 = (d_i - m_i) / dx_i - t,   c2 = m_i,   c3 = y_i.
-//! ```
-//!
-//! The slopes solve the tridiagonal system (continuity of `y''` at the inner
-//! knots)
-//!
-//! ```text
-//! dx_i m_{i-1} + 2 (dx_{i-1} + dx_i) m_i + dx_{i-1} m_{i+1}
-//!     = 3 (dx_i d_{i-1} + dx_{i-1} d_i),            i = 1 .. n-2,
-//! ```
-//!
-//! closed by the not-a-knot rows (continuity of `y'''` at `x_1` and at
-//! `x_{n-2}`), in scipy's form, with `D0 = x_2 - x_0`, `D1 = x_{n-1} - x_{n-3}`:
-//!
-//! ```text
-//! dx_1 m_0 + D0 m_1 = ((dx_0 + 2 D0) dx_1 d_0 + dx_0^2 d_1) / D0
-//! D1 m_{n-2} + dx_{n-3} m_{n-1} = (dx_{n-2}^2 d_{n-3} + (2 D1 + dx_{n-2}) dx_{n-3} d_{n-2}) / D1
-//! ```
-//!
-//! and solved in O(n) by Gaussian elimination with partial pivoting on the
-//! band (LAPACK `gtsv`'s scheme), because the not-a-knot rows are not
-//! diagonally dominant. scipy's special cases are kept: with 2 knots both
-//! slopes equal the chord slope (a straight line); with 3 knots the spline is
-//! the single parabola through the three points.
-//!
-//! Outside `[x_0, x_{n-1}]` the end polynomials are continued (scipy's
-//! `extrapolate=True`).
+//! Not-a-knot cubic splines (see [`CubicSpline`] for the formulas).
 
 use super::PathError;
 
@@ -54,7 +13,7 @@ pub(crate) fn check_knots(x: &[f64], field: &'static str) -> Result<(), PathErro
         }
     }
     for i in 1..x.len() {
-        if !(x[i] > x[i - 1]) {
+        if x[i] <= x[i - 1] {
             return Err(PathError::NotIncreasing { field, index: i, prev: x[i - 1], next: x[i] });
         }
     }
@@ -89,7 +48,7 @@ fn solve_tridiagonal(dl: &mut [f64], d: &mut [f64], du: &mut [f64], b: &mut [f64
             d[i + 1] = du[i] - f * old_d1;
             if i + 2 < n {
                 du2[i] = du[i + 1];
-                du[i + 1] = -f * du[i + 1];
+                du[i + 1] *= -f;
             }
             du[i] = old_d1;
             let old_b = b[i];
@@ -112,7 +71,7 @@ fn solve_tridiagonal(dl: &mut [f64], d: &mut [f64], du: &mut [f64], b: &mut [f64
 }
 
 /// Knot slopes `m_i` of the not-a-knot spline through `(x_i, y_i)`, exactly
-/// as scipy computes them (see the module documentation). `x` must already be
+/// as scipy computes them (see [`CubicSpline`]). `x` must already be
 /// checked; `y.len() == x.len()`.
 fn not_a_knot_slopes(x: &[f64], y: &[f64]) -> Result<Vec<f64>, PathError> {
     let n = x.len();
@@ -233,9 +192,48 @@ impl MultiSpline {
     }
 }
 
-/// One cubic spline `y(x)` with not-a-knot ends, equal to
-/// `scipy.interpolate.CubicSpline(x, y)` (see the [module](self) documentation
-/// for the formulas and scipy's 2- and 3-point special cases).
+/// One cubic spline `y(x)` with not-a-knot ends, built exactly as
+/// `scipy.interpolate.CubicSpline(x, y)` (its default `bc_type='not-a-knot'`).
+///
+/// The spline is stored in Hermite form turned into local power form: on the
+/// interval `[x_i, x_{i+1}]`, with `h = x - x_i`,
+///
+/// ```text
+/// y(x) = c0 h^3 + c1 h^2 + c2 h + c3
+/// ```
+///
+/// where, with the knot slopes `m_i = y'(x_i)`, `dx_i = x_{i+1} - x_i` and
+/// `d_i = (y_{i+1} - y_i) / dx_i`,
+///
+/// ```text
+/// t  = (m_i + m_{i+1} - 2 d_i) / dx_i
+/// c0 = t / dx_i,   c1 = (d_i - m_i) / dx_i - t,   c2 = m_i,   c3 = y_i.
+/// ```
+///
+/// The slopes solve the tridiagonal system (continuity of `y''` at the inner
+/// knots)
+///
+/// ```text
+/// dx_i m_{i-1} + 2 (dx_{i-1} + dx_i) m_i + dx_{i-1} m_{i+1}
+///     = 3 (dx_i d_{i-1} + dx_{i-1} d_i),            i = 1 .. n-2,
+/// ```
+///
+/// closed by the not-a-knot rows (continuity of `y'''` at `x_1` and at
+/// `x_{n-2}`), in scipy's form, with `D0 = x_2 - x_0`, `D1 = x_{n-1} - x_{n-3}`:
+///
+/// ```text
+/// dx_1 m_0 + D0 m_1 = ((dx_0 + 2 D0) dx_1 d_0 + dx_0^2 d_1) / D0
+/// D1 m_{n-2} + dx_{n-3} m_{n-1} = (dx_{n-2}^2 d_{n-3} + (2 D1 + dx_{n-2}) dx_{n-3} d_{n-2}) / D1
+/// ```
+///
+/// and solved in O(n) by Gaussian elimination with partial pivoting on the
+/// band (LAPACK `gtsv`'s scheme), because the not-a-knot rows are not
+/// diagonally dominant. scipy's special cases are kept: with 2 knots both
+/// slopes equal the chord slope (a straight line); with 3 knots the spline is
+/// the single parabola through the three points.
+///
+/// Outside `[x_0, x_{n-1}]` the end polynomials are continued (scipy's
+/// `extrapolate=True`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CubicSpline {
     inner: MultiSpline,
