@@ -174,3 +174,66 @@ fn joint_path_errors() {
     let p = JointPath::new(&s, &[vec![0.0], vec![1.0], vec![0.0]]).unwrap();
     assert!(matches!(p.sample(1), Err(PathError::TooFewPoints { got: 1, .. })));
 }
+
+mod properties {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Knots with gaps spanning a decade, and values (wider spreads make the
+    /// pieces' power-form terms cancel, so checks at 1e-12 would measure rounding).
+    fn data() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+        (4usize..30).prop_flat_map(|n| {
+            (proptest::collection::vec(-1.0f64..0.0, n - 1), proptest::collection::vec(-10.0f64..10.0, n)).prop_map(
+                |(log_gaps, y)| {
+                    let mut x = vec![-1.0];
+                    for g in log_gaps {
+                        let last = x[x.len() - 1];
+                        x.push(last + 10f64.powf(g));
+                    }
+                    (x, y)
+                },
+            )
+        })
+    }
+
+    proptest! {
+        /// The defining conditions, checked on the polynomial pieces from both
+        /// sides of each knot: interpolation, C2 at every inner knot, and a
+        /// continuous third derivative at x_1 and x_{n-2} (not-a-knot).
+        #[test]
+        fn spline_meets_its_definition((x, y) in data()) {
+            let sp = CubicSpline::new(&x, &y).unwrap();
+            let n = x.len();
+            let ymax = y.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+            // Third derivative of piece i (constant on it), from two interior points.
+            let d3 = |i: usize| {
+                let mid = 0.5 * (x[i] + x[i + 1]);
+                let h = 0.25 * (x[i + 1] - x[i]);
+                (sp.eval(mid + h).2 - sp.eval(mid - h).2) / (2.0 * h)
+            };
+            for i in 0..n {
+                prop_assert!((sp.value(x[i]) - y[i]).abs() <= 1e-12 * ymax);
+            }
+            let hmin = x.windows(2).map(|w| w[1] - w[0]).fold(f64::INFINITY, f64::min);
+            for i in 1..n - 1 {
+                // Piece i-1 continued to x_i (exact Taylor expansion of the cubic from a
+                // point just left of x_i) must meet piece i there.
+                let left = |k: usize| {
+                    let (a, b) = (x[i - 1], x[i]);
+                    let (v, d1, d2) = sp.eval(b - 1e-3 * (b - a));
+                    let e = 1e-3 * (b - a);
+                    let c3 = d3(i - 1);
+                    [v + d1 * e + 0.5 * d2 * e * e + c3 * e * e * e / 6.0, d1 + d2 * e + 0.5 * c3 * e * e, d2 + c3 * e][k]
+                };
+                let (v, d1, d2) = sp.eval(x[i]);
+                let scale = ymax / hmin.powi(2);
+                prop_assert!((left(0) - v).abs() <= 1e-9 * ymax, "value jump at knot {}", i);
+                prop_assert!((left(1) - d1).abs() <= 1e-9 * ymax / hmin, "slope jump at knot {}", i);
+                prop_assert!((left(2) - d2).abs() <= 1e-8 * scale, "y'' jump at knot {}", i);
+            }
+            let s3 = ymax / hmin.powi(3);
+            prop_assert!((d3(0) - d3(1)).abs() <= 1e-7 * s3, "not-a-knot at x_1: {} vs {}", d3(0), d3(1));
+            prop_assert!((d3(n - 3) - d3(n - 2)).abs() <= 1e-7 * s3, "not-a-knot at x_(n-2)");
+        }
+    }
+}
