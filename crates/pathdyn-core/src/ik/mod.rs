@@ -24,6 +24,7 @@
 //! The seed's central differences (eq. 29) are an option
 //! ([`Derivatives::CentralDifferences`]) and a cross-check.
 
+use crate::path::{CartesianSamples, JointSamples};
 use crate::robot::builtin::VerticalArm;
 use crate::robot::kinematics::{tip_jacobian, tip_jacobian_dot_qd, tip_pose};
 use crate::robot::Chain;
@@ -81,18 +82,6 @@ impl Task {
     }
 }
 
-/// The tip's path at one grid point: position, first and second derivative
-/// with respect to s.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct CartesianSample {
-    /// r(s)
-    pub r: Vector3<f64>,
-    /// r'(s)
-    pub dr: Vector3<f64>,
-    /// r''(s)
-    pub ddr: Vector3<f64>,
-}
-
 /// How q' and q'' are obtained.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Derivatives {
@@ -102,17 +91,6 @@ pub enum Derivatives {
     /// The seed's central differences of q over the grid (eq. 29), one-sided
     /// second-order formulas at the ends.
     CentralDifferences,
-}
-
-/// A joint path sampled on a grid.
-#[derive(Clone, Debug, PartialEq)]
-pub struct JointSamples {
-    /// q(s_i)
-    pub q: JointSeries,
-    /// q'(s_i)
-    pub dq: JointSeries,
-    /// q''(s_i)
-    pub ddq: JointSeries,
 }
 
 /// Why the path cannot be followed kinematically.
@@ -306,18 +284,18 @@ impl<'a> Solver<'a> {
     }
 
     /// q' and q'' at a solved point.
-    fn derivatives(&mut self, q: &[f64], p: &CartesianSample, dq: &mut [f64], ddq: &mut [f64]) -> bool {
+    fn derivatives(&mut self, q: &[f64], dr: &[f64], ddr: &[f64], dq: &mut [f64], ddq: &mut [f64]) -> bool {
         let n = self.n;
         let mut rhs = DVector::zeros(n);
         for k in 0..3 {
-            rhs[k] = p.dr[k];
+            rhs[k] = dr[k];
         }
         let lu = self.jt.clone().lu();
         let Some(d1) = lu.solve(&rhs) else { return false };
         dq.copy_from_slice(d1.as_slice());
         let bias = tip_jacobian_dot_qd(self.chain, q, dq);
         for k in 0..3 {
-            rhs[k] = p.ddr[k] - bias[k];
+            rhs[k] = ddr[k] - bias[k];
         }
         match self.task {
             Task::Position => {}
@@ -356,19 +334,17 @@ fn check_limits(chain: &Chain, s: f64, q: &[f64]) -> Result<(), IkError> {
 /// seed, each next one from the previous point plus its Taylor step).
 pub fn solve_path(
     chain: &Chain,
-    s: &[f64],
-    samples: &[CartesianSample],
+    path: &CartesianSamples,
     seed: &[f64],
     task: &Task,
     derivatives: Derivatives,
 ) -> Result<JointSamples, IkError> {
     let n = chain.dof();
+    let s = &path.s;
     let points = s.len();
-    if samples.len() != points {
-        return Err(IkError::Task(format!("{} grid points but {} path samples", points, samples.len())));
-    }
     let mut solver = Solver::new(chain, task, seed)?;
     let mut out = JointSamples {
+        s: s.clone(),
         q: JointSeries::zeros(points, n),
         dq: JointSeries::zeros(points, n),
         ddq: JointSeries::zeros(points, n),
@@ -383,12 +359,12 @@ pub fn solve_path(
                 q[k] += dq[k] * h + 0.5 * ddq[k] * h * h;
             }
         }
-        let p = &samples[i];
-        let err = solver.solve_point(&mut q, &p.r);
+        let r = Vector3::from_row_slice(path.r.row(i));
+        let err = solver.solve_point(&mut q, &r);
         if err > tol::RESIDUAL * 1e3 {
             return Err(IkError::Unreachable {
                 s: s[i],
-                r: [p.r[0], p.r[1], p.r[2]],
+                r: [r[0], r[1], r[2]],
                 reason: format!("the closest configuration found leaves {err:.3e} m"),
             });
         }
@@ -400,7 +376,7 @@ pub fn solve_path(
             });
         }
         check_limits(chain, s[i], &q)?;
-        if !solver.derivatives(&q, p, &mut dq, &mut ddq) {
+        if !solver.derivatives(&q, path.dr.row(i), path.ddr.row(i), &mut dq, &mut ddq) {
             return Err(IkError::Singular { s: s[i], what: "the task Jacobian cannot be inverted".into() });
         }
         out.q.row_mut(i).copy_from_slice(&q);
@@ -408,7 +384,7 @@ pub fn solve_path(
         out.ddq.row_mut(i).copy_from_slice(&ddq);
     }
     if derivatives == Derivatives::CentralDifferences {
-        central_differences(s, &out.q, &mut out.dq, &mut out.ddq);
+        central_differences(&out.s, &out.q, &mut out.dq, &mut out.ddq);
     }
     Ok(out)
 }
@@ -461,10 +437,10 @@ pub fn central_differences(s: &[f64], q: &JointSeries, dq: &mut JointSeries, ddq
 /// elbow branch taken from the sign of `seed[2]`.
 pub fn vertical_arm_closed_form(
     arm: &VerticalArm,
-    s: &[f64],
-    samples: &[CartesianSample],
+    path: &CartesianSamples,
     seed: &[f64],
 ) -> Result<JointSamples, IkError> {
+    let s = &path.s;
     if arm.links.len() != 2 || seed.len() != 3 {
         return Err(IkError::Task("the closed form is for the vertical arm with two links (three joints)".into()));
     }
@@ -472,6 +448,7 @@ pub fn vertical_arm_closed_form(
     let elbow = if seed[2] >= 0.0 { 1.0 } else { -1.0 };
     let points = s.len();
     let mut out = JointSamples {
+        s: s.clone(),
         q: JointSeries::zeros(points, 3),
         dq: JointSeries::zeros(points, 3),
         ddq: JointSeries::zeros(points, 3),
@@ -480,9 +457,9 @@ pub fn vertical_arm_closed_form(
     // Which side of the base axis the arm works on: sigma = +1 when the arm
     // leans towards the tip (q0 = atan2(y, x)), -1 when it reaches over the
     // top (q0 turned by π, the link angles negative). Taken from the seed.
-    let sigma = match samples.first() {
-        Some(p) => {
-            let d = p.r[1].atan2(p.r[0]) - seed[0];
+    let sigma = match path.r.rows().next() {
+        Some(r0) => {
+            let d = r0[1].atan2(r0[0]) - seed[0];
             if d.sin().atan2(d.cos()).abs() <= std::f64::consts::FRAC_PI_2 {
                 1.0
             } else {
@@ -492,10 +469,11 @@ pub fn vertical_arm_closed_form(
         None => 1.0,
     };
     let turn = if sigma > 0.0 { 0.0 } else { std::f64::consts::PI };
-    for (i, p) in samples.iter().enumerate() {
-        let (x, y, z) = (p.r[0], p.r[1], p.r[2]);
-        let (dx, dy, dz) = (p.dr[0], p.dr[1], p.dr[2]);
-        let (ddx, ddy, ddz) = (p.ddr[0], p.ddr[1], p.ddr[2]);
+    for i in 0..points {
+        let (r, dr, ddr) = (path.r.row(i), path.dr.row(i), path.ddr.row(i));
+        let (x, y, z) = (r[0], r[1], r[2]);
+        let (dx, dy, dz) = (dr[0], dr[1], dr[2]);
+        let (ddx, ddy, ddz) = (ddr[0], ddr[1], ddr[2]);
         let rho2 = x * x + y * y;
         let rho = rho2.sqrt();
         if rho <= tol::SINGULAR_RATIO * (l1 + l2) {

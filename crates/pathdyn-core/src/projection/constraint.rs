@@ -96,10 +96,10 @@ pub fn constraint_forces(
                 w[(j, r)] = nr[0] * jac[(0, j)] + nr[1] * jac[(1, j)] + nr[2] * jac[(2, j)];
             }
         }
-        let Some(chol) = mass.clone().cholesky() else { return Err(ConstraintError::Degenerate { s: coeffs.s[i] }) };
+        let Some(chol) = mass.clone().cholesky() else { return Err(ConstraintError::Degenerate { s: coeffs.s()[i] }) };
         let minv_w = chol.solve(&w); // M^-1 W, n x k
         let schur = w.transpose() * &minv_w; // W^T M^-1 W, k x k
-        let Some(schur) = schur.cholesky() else { return Err(ConstraintError::Degenerate { s: coeffs.s[i] }) };
+        let Some(schur) = schur.cholesky() else { return Err(ConstraintError::Degenerate { s: coeffs.s()[i] }) };
         for (src, lam_out, f_out) in [
             (coeffs.b.row(i), &mut out.lambda_beta, &mut out.beta),
             (coeffs.c.row(i), &mut out.lambda_gamma, &mut out.gamma),

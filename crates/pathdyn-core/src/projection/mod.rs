@@ -15,7 +15,7 @@
 
 pub mod constraint;
 
-use crate::ik::JointSamples;
+use crate::path::JointSamples;
 use crate::robot::dynamics::{path_coefficients, Workspace};
 use crate::robot::Chain;
 use crate::JointSeries;
@@ -23,9 +23,7 @@ use crate::JointSeries;
 /// The projected dynamics on a grid: `tau_i(s) = a_i sdd + b_i sd^2 + c_i`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Coefficients {
-    /// Grid, N points.
-    pub s: Vec<f64>,
-    /// q(s), q'(s), q''(s).
+    /// The grid s and q(s), q'(s), q''(s) on it.
     pub joints: JointSamples,
     /// `a = M(q) q'`, N x n.
     pub a: JointSeries,
@@ -43,7 +41,12 @@ impl Coefficients {
 
     /// Number of grid points.
     pub fn points(&self) -> usize {
-        self.s.len()
+        self.joints.s.len()
+    }
+
+    /// The grid.
+    pub fn s(&self) -> &[f64] {
+        &self.joints.s
     }
 
     /// The torques `a sdd + b sd^2 + c` at grid point i.
@@ -57,9 +60,9 @@ impl Coefficients {
 
 /// a, b, c at every grid point of a joint path. One workspace for the whole
 /// sweep: no heap allocation per point.
-pub fn coefficients(chain: &Chain, s: &[f64], joints: JointSamples) -> Coefficients {
+pub fn coefficients(chain: &Chain, joints: JointSamples) -> Coefficients {
     let n = chain.dof();
-    let points = s.len();
+    let points = joints.s.len();
     let mut ws = Workspace::new(chain);
     let mut a = JointSeries::zeros(points, n);
     let mut b = JointSeries::zeros(points, n);
@@ -76,5 +79,5 @@ pub fn coefficients(chain: &Chain, s: &[f64], joints: JointSamples) -> Coefficie
             c.row_mut(i),
         );
     }
-    Coefficients { s: s.to_vec(), joints, a, b, c }
+    Coefficients { joints, a, b, c }
 }

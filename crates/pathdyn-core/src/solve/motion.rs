@@ -58,7 +58,7 @@ pub fn motion(coeffs: &Coefficients, profile: &Profile, coulomb: Option<&[f64]>)
     let sdd = path_acceleration(profile);
     let t = profile.times();
     let mut m = Motion {
-        s: coeffs.s.clone(),
+        s: coeffs.s().to_vec(),
         duration: *t.last().unwrap_or(&0.0),
         q: coeffs.joints.q.clone(),
         dq: coeffs.joints.dq.clone(),
