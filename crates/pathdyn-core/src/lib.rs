@@ -22,6 +22,7 @@
 
 pub mod ik;
 pub mod path;
+pub mod pipeline;
 pub mod projection;
 pub mod robot;
 pub mod series;
