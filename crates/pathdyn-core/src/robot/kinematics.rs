@@ -1,31 +1,264 @@
 //! Forward kinematics: body poses, the tip pose, the tip Jacobian and its
-//! time derivative. (API fixed; implementation in progress.)
+//! time derivative.
+//!
+//! Frames as in [`super`]: `X_world<-i = X_world<-(i-1) * origin_i * motion_i(q_i)`.
+//! The joint axis `a_i` is fixed in the joint frame and, because the motion
+//! turns about (or slides along) it, has the same coordinates in body `i`'s
+//! frame; its world direction is `z_i = R_i a_i` and the body origin `o_i` lies
+//! on it (revolute). With the tip point `p_t`, the world-frame Jacobian
+//! columns are those of the usual geometric Jacobian:
+//!
+//! - revolute: `[z_i × (p_t - o_i); z_i]`,
+//! - prismatic: `[z_i; 0]`.
+//!
+//! Their time derivative along `qd` uses `ż_i = ω_i × z_i` (the axis is
+//! carried by body `i - 1` and by body `i`, whose angular velocities differ by
+//! a multiple of `z_i`).
+//!
+//! All functions panic if `q` or `qd` is shorter than `chain.dof()` (a
+//! programming error, like an index out of bounds); they never allocate
+//! except to resize an output matrix of the wrong width.
 
-use super::Chain;
-use nalgebra::{Isometry3, Matrix6xX, Vector6};
+use super::spatial::{axis_rotation, SpatialTransform};
+use super::{Chain, Joint, JointKind};
+use nalgebra::{Isometry3, Matrix3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
+
+/// A joint prepared for fast evaluation: the origin as a rotation matrix and
+/// a translation, the axis as a plain vector.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct JointModel {
+    /// Rotation of the joint frame in the parent body frame.
+    pub rot_o: Matrix3<f64>,
+    /// Whether `rot_o` is exactly the identity (skip the product).
+    pub rot_o_identity: bool,
+    /// Position of the joint frame in the parent body frame.
+    pub p_o: Vector3<f64>,
+    /// Unit axis (joint frame = body frame coordinates).
+    pub axis: Vector3<f64>,
+    /// Prismatic (true) or revolute.
+    pub prismatic: bool,
+}
+
+impl JointModel {
+    pub(crate) fn new(j: &Joint) -> Self {
+        let rot_o = *j.origin.rotation.to_rotation_matrix().matrix();
+        Self {
+            rot_o,
+            rot_o_identity: j.origin.rotation == UnitQuaternion::identity(),
+            p_o: j.origin.translation.vector,
+            axis: j.axis.into_inner(),
+            prismatic: j.kind == JointKind::Prismatic,
+        }
+    }
+
+    /// Placement of body `i` in body `i - 1` at `q`: `origin * motion(q)`.
+    #[inline]
+    pub(crate) fn placement(&self, q: f64) -> SpatialTransform {
+        if self.prismatic {
+            let d = self.axis * q;
+            let d = if self.rot_o_identity { d } else { self.rot_o * d };
+            SpatialTransform { rot: self.rot_o, trans: self.p_o + d }
+        } else {
+            let (s, c) = q.sin_cos();
+            let r = axis_rotation(&self.axis, c, s);
+            let rot = if self.rot_o_identity { r } else { self.rot_o * r };
+            SpatialTransform { rot, trans: self.p_o }
+        }
+    }
+}
+
+fn check_len(chain: &Chain, v: &[f64], what: &str) {
+    assert!(v.len() >= chain.dof(), "{what} has {} entries, the chain has {} joints", v.len(), chain.dof());
+}
 
 /// World pose of every body frame at `q` (`out.len() == chain.dof()`).
+///
+/// Panics if `q` or `out` is shorter than `chain.dof()`.
 pub fn body_poses(chain: &Chain, q: &[f64], out: &mut [Isometry3<f64>]) {
-    let _ = (chain, q, out);
-    todo!("body_poses")
+    check_len(chain, q, "q");
+    assert!(out.len() >= chain.dof(), "out has {} entries, the chain has {} joints", out.len(), chain.dof());
+    let mut x = Isometry3::identity();
+    for (i, j) in chain.joints.iter().enumerate() {
+        let motion = match j.kind {
+            JointKind::Revolute => {
+                Isometry3::from_parts(Translation3::identity(), UnitQuaternion::from_axis_angle(&j.axis, q[i]))
+            }
+            JointKind::Prismatic => {
+                Isometry3::from_parts(Translation3::from(j.axis.into_inner() * q[i]), UnitQuaternion::identity())
+            }
+        };
+        x = x * j.origin * motion;
+        out[i] = x;
+    }
+}
+
+/// World placement of the last body (identity for an empty chain), by
+/// rotation matrices.
+fn last_body(chain: &Chain, q: &[f64]) -> SpatialTransform {
+    let mut x = SpatialTransform::identity();
+    for (i, j) in chain.joints.iter().enumerate() {
+        x = x.compose(&JointModel::new(j).placement(q[i]));
+    }
+    x
 }
 
 /// World pose of the tip frame at `q`.
+///
+/// Panics if `q` is shorter than `chain.dof()`.
 pub fn tip_pose(chain: &Chain, q: &[f64]) -> Isometry3<f64> {
-    let _ = (chain, q);
-    todo!("tip_pose")
+    check_len(chain, q, "q");
+    let x = last_body(chain, q).compose(&SpatialTransform::from_isometry(&chain.tip));
+    x.to_isometry()
 }
 
 /// Tip Jacobian in the world frame, `6 x n`: rows 0-2 the linear velocity of
 /// the tip point, rows 3-5 the angular velocity, `[v; w] = J(q) qd`.
+///
+/// `j` is resized if it does not have `n` columns. Panics if `q` is shorter
+/// than `chain.dof()`.
 pub fn tip_jacobian(chain: &Chain, q: &[f64], j: &mut Matrix6xX<f64>) {
-    let _ = (chain, q, j);
-    todo!("tip_jacobian")
+    check_len(chain, q, "q");
+    let n = chain.dof();
+    if j.ncols() != n {
+        *j = Matrix6xX::zeros(n);
+    }
+    // First pass: world axes z_i (rows 3-5) and origins o_i (rows 0-2).
+    let mut x = SpatialTransform::identity();
+    for (i, jt) in chain.joints.iter().enumerate() {
+        let jm = JointModel::new(jt);
+        x = x.compose(&jm.placement(q[i]));
+        let z = x.rot * jm.axis;
+        j.fixed_view_mut::<3, 1>(0, i).copy_from(&x.trans);
+        j.fixed_view_mut::<3, 1>(3, i).copy_from(&z);
+    }
+    let pt = x.transform_point(&chain.tip.translation.vector);
+    // Second pass: the columns.
+    for (i, jt) in chain.joints.iter().enumerate() {
+        let o: Vector3<f64> = j.fixed_view::<3, 1>(0, i).into_owned();
+        let z: Vector3<f64> = j.fixed_view::<3, 1>(3, i).into_owned();
+        match jt.kind {
+            JointKind::Revolute => {
+                j.fixed_view_mut::<3, 1>(0, i).copy_from(&z.cross(&(pt - o)));
+            }
+            JointKind::Prismatic => {
+                j.fixed_view_mut::<3, 1>(0, i).copy_from(&z);
+                j.fixed_view_mut::<3, 1>(3, i).fill(0.0);
+            }
+        }
+    }
+}
+
+/// State of one body in the world frame for the velocity recursions.
+struct BodyVel {
+    /// Origin of the body frame.
+    o: Vector3<f64>,
+    /// Joint axis, world.
+    z: Vector3<f64>,
+    /// Angular velocity of the body.
+    w: Vector3<f64>,
+    /// Velocity of the body origin.
+    vo: Vector3<f64>,
+}
+
+/// Runs the world-frame velocity recursion, calling `f(i, body_i)` for each
+/// body; returns the last body's placement and state (identity / zero for an
+/// empty chain).
+///
+/// `ω_i = ω_{i-1} + z_i qd_i` (revolute), `ȯ_i = ȯ_{i-1} + ω_{i-1} × (o_i - o_{i-1})`
+/// `(+ z_i qd_i` prismatic`)`.
+fn velocity_pass(
+    chain: &Chain,
+    q: &[f64],
+    qd: &[f64],
+    mut f: impl FnMut(usize, &BodyVel),
+) -> (SpatialTransform, Vector3<f64>, Vector3<f64>) {
+    let mut x = SpatialTransform::identity();
+    let mut w = Vector3::zeros();
+    let mut vo = Vector3::zeros();
+    for (i, jt) in chain.joints.iter().enumerate() {
+        let jm = JointModel::new(jt);
+        let o_prev = x.trans;
+        x = x.compose(&jm.placement(q[i]));
+        let z = x.rot * jm.axis;
+        vo += w.cross(&(x.trans - o_prev));
+        if jm.prismatic {
+            vo += z * qd[i];
+        } else {
+            w += z * qd[i];
+        }
+        f(i, &BodyVel { o: x.trans, z, w, vo });
+    }
+    (x, w, vo)
+}
+
+/// `Jdot(q, qd)`: the time derivative of the tip Jacobian along `qd`, world
+/// frame, same layout as [`tip_jacobian`]. Column `i`, with `ż_i = ω_i × z_i`,
+/// tip velocity `ṗ_t` and body-origin velocity `ȯ_i`:
+///
+/// - revolute: `[ż_i × (p_t - o_i) + z_i × (ṗ_t - ȯ_i); ż_i]`,
+/// - prismatic: `[ż_i; 0]`.
+///
+/// `jd` is resized if it does not have `n` columns. Panics if `q` or `qd` is
+/// shorter than `chain.dof()`.
+pub fn tip_jacobian_dot(chain: &Chain, q: &[f64], qd: &[f64], jd: &mut Matrix6xX<f64>) {
+    check_len(chain, q, "q");
+    check_len(chain, qd, "qd");
+    let n = chain.dof();
+    if jd.ncols() != n {
+        *jd = Matrix6xX::zeros(n);
+    }
+    let (x, w, vo) = velocity_pass(chain, q, qd, |_, _| {});
+    let r = x.rot * chain.tip.translation.vector;
+    let pt = x.trans + r;
+    let vt = vo + w.cross(&r);
+    velocity_pass(chain, q, qd, |i, b| {
+        let zd = b.w.cross(&b.z);
+        if chain.joints[i].kind == JointKind::Prismatic {
+            jd.fixed_view_mut::<3, 1>(0, i).copy_from(&zd);
+            jd.fixed_view_mut::<3, 1>(3, i).fill(0.0);
+        } else {
+            let lin = zd.cross(&(pt - b.o)) + b.z.cross(&(vt - b.vo));
+            jd.fixed_view_mut::<3, 1>(0, i).copy_from(&lin);
+            jd.fixed_view_mut::<3, 1>(3, i).copy_from(&zd);
+        }
+    });
 }
 
 /// `Jdot(q, qd) qd`: the tip's acceleration (linear: of the tip point; angular)
 /// when `qdd = 0`, world frame, so that `[a; alpha] = J qdd + Jdot qd`.
+///
+/// One pass of the classical-acceleration recursion with `qdd = 0`
+/// (`d_i = o_i - o_{i-1}`):
+/// - revolute: `α_i = α_{i-1} + ω_{i-1} × z_i qd_i`,
+///   `a_i = a_{i-1} + α_{i-1} × d_i + ω_{i-1} × (ω_{i-1} × d_i)`;
+/// - prismatic: `α_i = α_{i-1}`, and `a_i` gains the Coriolis term
+///   `2 ω_{i-1} × z_i qd_i`;
+/// - tip at `r = p_t - o_n`: `a_t = a_n + α_n × r + ω_n × (ω_n × r)`.
+///
+/// Panics if `q` or `qd` is shorter than `chain.dof()`.
 pub fn tip_jacobian_dot_qd(chain: &Chain, q: &[f64], qd: &[f64]) -> Vector6<f64> {
-    let _ = (chain, q, qd);
-    todo!("tip_jacobian_dot_qd")
+    check_len(chain, q, "q");
+    check_len(chain, qd, "qd");
+    let mut x = SpatialTransform::identity();
+    let mut w = Vector3::zeros();
+    let mut alpha = Vector3::zeros();
+    let mut acc = Vector3::zeros();
+    for (i, jt) in chain.joints.iter().enumerate() {
+        let jm = JointModel::new(jt);
+        let o_prev = x.trans;
+        x = x.compose(&jm.placement(q[i]));
+        let z = x.rot * jm.axis;
+        let d = x.trans - o_prev;
+        acc += alpha.cross(&d) + w.cross(&w.cross(&d));
+        if jm.prismatic {
+            acc += w.cross(&z) * (2.0 * qd[i]);
+        } else {
+            let zq = z * qd[i];
+            alpha += w.cross(&zq);
+            w += zq;
+        }
+    }
+    let r = x.rot * chain.tip.translation.vector;
+    let at = acc + alpha.cross(&r) + w.cross(&w.cross(&r));
+    Vector6::new(at.x, at.y, at.z, alpha.x, alpha.y, alpha.z)
 }
