@@ -48,7 +48,7 @@
 //! All functions panic if a slice argument is shorter than `chain.dof()` (a
 //! programming error, like an index out of bounds).
 
-use super::kinematics::JointModel;
+use super::kinematics::{JointModel, JointState};
 use super::spatial::{Force, Motion, SpatialInertia, SpatialTransform};
 use super::{Chain, Inertia, Joint};
 use nalgebra::{DMatrix, Vector3};
@@ -65,8 +65,10 @@ pub struct Workspace {
     joints: Vec<JointModel>,
     /// Spatial inertias of the bodies, own frame.
     inertia: Vec<SpatialInertia>,
-    /// Placement of body `i` in body `i - 1` at the current `q`.
+    /// Placement of body `i` in body `i - 1` at the current `q` (CRBA).
     x: Vec<SpatialTransform>,
+    /// Joint states at the current `q` (RNEA and friends).
+    js: Vec<JointState>,
     /// Per-body forces (three channels for `path_coefficients`).
     f: Vec<Force>,
     f2: Vec<Force>,
@@ -88,6 +90,7 @@ impl Workspace {
             joints: Vec::new(),
             inertia: Vec::new(),
             x: Vec::new(),
+            js: Vec::new(),
             f: Vec::new(),
             f2: Vec::new(),
             f3: Vec::new(),
@@ -130,6 +133,7 @@ impl Workspace {
         self.src_bodies = (0..n).map(|i| chain.bodies.get(i).copied().unwrap_or_else(Inertia::zero)).collect();
         self.inertia = self.src_bodies.iter().map(SpatialInertia::from_inertia).collect();
         self.x = vec![SpatialTransform::identity(); n];
+        self.js = vec![JointState::default(); n];
         self.f = vec![Force::zero(); n];
         self.f2 = vec![Force::zero(); n];
         self.f3 = vec![Force::zero(); n];
@@ -206,20 +210,21 @@ fn rnea_impl(
     let mut a = Motion { w: Vector3::zeros(), v: g0 };
     for i in 0..n {
         let j = &ws.joints[i];
-        let x = j.placement(q[i]);
+        let js = j.state(q[i]);
         let qdi = qd.map_or(0.0, |s| s[i]);
         let qddi = qdd.map_or(0.0, |s| s[i]);
-        v = x.act_inv_motion(&v) + s_times(j, qdi);
-        a = x.act_inv_motion(&a) + s_times(j, qddi) + v_cross_s(j, &v, qdi);
+        v = j.motion_in(&js, &v) + s_times(j, qdi);
+        a = j.motion_in(&js, &a) + s_times(j, qddi) + v_cross_s(j, &v, qdi);
         let inertia = &ws.inertia[i];
         ws.f[i] = inertia.mul_motion(&a) + v.cross_force(&inertia.mul_motion(&v));
-        ws.x[i] = x;
+        ws.js[i] = js;
     }
     let mut fc = Force::zero();
     for i in (0..n).rev() {
         let fi = ws.f[i] + fc;
-        tau[i] = s_dot(&ws.joints[i], &fi);
-        fc = ws.x[i].act_force(&fi);
+        let j = &ws.joints[i];
+        tau[i] = s_dot(j, &fi);
+        fc = j.force_out(&ws.js[i], &fi);
     }
 }
 
@@ -241,6 +246,7 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) 
     }
     for i in 0..n {
         ws.x[i] = ws.joints[i].placement(q[i]);
+        ws.js[i] = ws.joints[i].state(q[i]);
     }
     // Composite inertias, tip to base.
     let mut acc = SpatialInertia::zero();
@@ -261,7 +267,7 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) 
         };
         m[(i, i)] = s_dot(ji, &f);
         for jj in (0..i).rev() {
-            f = ws.x[jj + 1].act_force(&f);
+            f = ws.joints[jj + 1].force_out(&ws.js[jj + 1], &f);
             let mij = s_dot(&ws.joints[jj], &f);
             m[(i, jj)] = mij;
             m[(jj, i)] = mij;
@@ -280,16 +286,18 @@ pub fn gravity_torques(chain: &Chain, ws: &mut Workspace, q: &[f64], g: &mut [f6
     check_len(n, g, "g");
     let mut a = -chain.gravity;
     for i in 0..n {
-        let x = ws.joints[i].placement(q[i]);
-        a = x.rot.tr_mul(&a);
+        let j = &ws.joints[i];
+        let js = j.state(q[i]);
+        a = j.vector_in(&js, &a);
         ws.f[i] = inertia_times_linear(&ws.inertia[i], &a);
-        ws.x[i] = x;
+        ws.js[i] = js;
     }
     let mut fc = Force::zero();
     for i in (0..n).rev() {
         let fi = ws.f[i] + fc;
-        g[i] = s_dot(&ws.joints[i], &fi);
-        fc = ws.x[i].act_force(&fi);
+        let j = &ws.joints[i];
+        g[i] = s_dot(j, &fi);
+        fc = j.force_out(&ws.js[i], &fi);
     }
 }
 
@@ -412,30 +420,30 @@ pub fn path_coefficients(
     let mut acc_c = -chain.gravity;
     for i in 0..n {
         let j = &ws.joints[i];
-        let x = j.placement(q[i]);
+        let js = j.state(q[i]);
         let s1 = s_times(j, dq[i]);
-        acc_a = x.act_inv_motion(&acc_a) + s1;
-        v = x.act_inv_motion(&v) + s1;
-        acc_b = x.act_inv_motion(&acc_b) + s_times(j, ddq[i]) + v_cross_s(j, &v, dq[i]);
-        acc_c = x.rot.tr_mul(&acc_c);
+        acc_a = j.motion_in(&js, &acc_a) + s1;
+        v = j.motion_in(&js, &v) + s1;
+        acc_b = j.motion_in(&js, &acc_b) + s_times(j, ddq[i]) + v_cross_s(j, &v, dq[i]);
+        acc_c = j.vector_in(&js, &acc_c);
         let inertia = &ws.inertia[i];
         ws.f[i] = inertia.mul_motion(&acc_a);
         ws.f2[i] = inertia.mul_motion(&acc_b) + v.cross_force(&inertia.mul_motion(&v));
         ws.f3[i] = inertia_times_linear(inertia, &acc_c);
-        ws.x[i] = x;
+        ws.js[i] = js;
     }
     let (mut fa, mut fb, mut fc) = (Force::zero(), Force::zero(), Force::zero());
     for i in (0..n).rev() {
         let j = &ws.joints[i];
-        let x = &ws.x[i];
+        let js = &ws.js[i];
         let f1 = ws.f[i] + fa;
         let f2 = ws.f2[i] + fb;
         let f3 = ws.f3[i] + fc;
         a[i] = s_dot(j, &f1);
         b[i] = s_dot(j, &f2);
         c[i] = s_dot(j, &f3);
-        fa = x.act_force(&f1);
-        fb = x.act_force(&f2);
-        fc = x.act_force(&f3);
+        fa = j.force_out(js, &f1);
+        fb = j.force_out(js, &f2);
+        fc = j.force_out(js, &f3);
     }
 }

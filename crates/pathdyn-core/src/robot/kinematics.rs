@@ -19,9 +19,32 @@
 //! programming error, like an index out of bounds); they never allocate
 //! except to resize an output matrix of the wrong width.
 
-use super::spatial::{axis_rotation, SpatialTransform};
+use super::spatial::{axis_rotation, Force, Motion, SpatialTransform};
 use super::{Chain, Joint, JointKind};
 use nalgebra::{Isometry3, Matrix3, Matrix6xX, Translation3, UnitQuaternion, Vector3, Vector6};
+
+/// Which coordinate axis a joint axis is, if exactly one (then the joint
+/// rotation is a plane rotation of two coordinates).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum AxisKind {
+    /// `+x`.
+    X,
+    /// `+y`.
+    Y,
+    /// `+z`.
+    Z,
+    /// Any other unit vector.
+    General,
+}
+
+/// The joint part of a placement at one `q`: `(c, s) = (cos q, sin q)` for a
+/// revolute joint, the shift `d = q` for a prismatic one.
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub(crate) struct JointState {
+    pub c: f64,
+    pub s: f64,
+    pub d: f64,
+}
 
 /// A joint prepared for fast evaluation: the origin as a rotation matrix and
 /// a translation, the axis as a plain vector.
@@ -35,6 +58,8 @@ pub(crate) struct JointModel {
     pub p_o: Vector3<f64>,
     /// Unit axis (joint frame = body frame coordinates).
     pub axis: Vector3<f64>,
+    /// The axis as a coordinate axis, if it is one.
+    pub axis_kind: AxisKind,
     /// Prismatic (true) or revolute.
     pub prismatic: bool,
 }
@@ -42,11 +67,22 @@ pub(crate) struct JointModel {
 impl JointModel {
     pub(crate) fn new(j: &Joint) -> Self {
         let rot_o = *j.origin.rotation.to_rotation_matrix().matrix();
+        let axis = j.axis.into_inner();
+        let axis_kind = if axis == Vector3::x() {
+            AxisKind::X
+        } else if axis == Vector3::y() {
+            AxisKind::Y
+        } else if axis == Vector3::z() {
+            AxisKind::Z
+        } else {
+            AxisKind::General
+        };
         Self {
             rot_o,
-            rot_o_identity: j.origin.rotation == UnitQuaternion::identity(),
+            rot_o_identity: rot_o == Matrix3::identity(),
             p_o: j.origin.translation.vector,
-            axis: j.axis.into_inner(),
+            axis,
+            axis_kind,
             prismatic: j.kind == JointKind::Prismatic,
         }
     }
@@ -64,6 +100,95 @@ impl JointModel {
             let rot = if self.rot_o_identity { r } else { self.rot_o * r };
             SpatialTransform { rot, trans: self.p_o }
         }
+    }
+
+    /// The joint state at `q` (one `sin_cos` for a revolute joint).
+    #[inline(always)]
+    pub(crate) fn state(&self, q: f64) -> JointState {
+        if self.prismatic {
+            JointState { c: 1.0, s: 0.0, d: q }
+        } else {
+            let (s, c) = q.sin_cos();
+            JointState { c, s, d: 0.0 }
+        }
+    }
+
+    /// `Rot(axis, q) x` (joint rotation, body to joint coordinates); `s` is
+    /// passed negated for the transpose. Rodrigues in general,
+    /// `c x + s (a × x) + (1 - c) (a · x) a`; a plane rotation for a
+    /// coordinate axis.
+    #[inline(always)]
+    fn rot(&self, c: f64, s: f64, x: &Vector3<f64>) -> Vector3<f64> {
+        match self.axis_kind {
+            AxisKind::Z => Vector3::new(c * x.x - s * x.y, s * x.x + c * x.y, x.z),
+            AxisKind::X => Vector3::new(x.x, c * x.y - s * x.z, s * x.y + c * x.z),
+            AxisKind::Y => Vector3::new(c * x.x + s * x.z, x.y, c * x.z - s * x.x),
+            AxisKind::General => {
+                let a = &self.axis;
+                x * c + a.cross(x) * s + a * ((1.0 - c) * a.dot(x))
+            }
+        }
+    }
+
+    /// Parent to joint coordinates of a free vector: `R_oᵀ x`.
+    #[inline(always)]
+    fn origin_rot_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        if self.rot_o_identity {
+            *x
+        } else {
+            self.rot_o.tr_mul(x)
+        }
+    }
+
+    /// Joint to parent coordinates of a free vector: `R_o x`.
+    #[inline(always)]
+    fn origin_rot(&self, x: &Vector3<f64>) -> Vector3<f64> {
+        if self.rot_o_identity {
+            *x
+        } else {
+            self.rot_o * x
+        }
+    }
+
+    /// A free vector (gravity, an angular velocity) from body `i - 1` to body
+    /// `i` coordinates: `Rot(a, q)ᵀ R_oᵀ x`.
+    #[inline(always)]
+    pub(crate) fn vector_in(&self, js: &JointState, x: &Vector3<f64>) -> Vector3<f64> {
+        let y = self.origin_rot_t(x);
+        if self.prismatic {
+            y
+        } else {
+            self.rot(js.c, -js.s, &y)
+        }
+    }
+
+    /// A motion from body `i - 1` to body `i` coordinates (Featherstone's
+    /// `iX(i-1) m`), in two steps: to the joint frame
+    /// (`w_j = R_oᵀ w`, `v_j = R_oᵀ (v - p_o × w)`), then through the joint:
+    /// revolute `Rot(a, q)ᵀ` on both parts, prismatic `v_b = v_j - (a q) × w_j`.
+    #[inline(always)]
+    pub(crate) fn motion_in(&self, js: &JointState, m: &Motion) -> Motion {
+        let w = self.origin_rot_t(&m.w);
+        let v = self.origin_rot_t(&(m.v - self.p_o.cross(&m.w)));
+        if self.prismatic {
+            Motion { w, v: v - (self.axis * js.d).cross(&w) }
+        } else {
+            Motion { w: self.rot(js.c, -js.s, &w), v: self.rot(js.c, -js.s, &v) }
+        }
+    }
+
+    /// A force from body `i` to body `i - 1` coordinates (`(i-1)X*i f`): through
+    /// the joint (revolute `Rot(a, q)` on both parts, prismatic
+    /// `n_j = n + (a q) × f`), then `f_p = R_o f_j`, `n_p = R_o n_j + p_o × f_p`.
+    #[inline(always)]
+    pub(crate) fn force_out(&self, js: &JointState, f: &Force) -> Force {
+        let (n, fl) = if self.prismatic {
+            (f.n + (self.axis * js.d).cross(&f.f), f.f)
+        } else {
+            (self.rot(js.c, js.s, &f.n), self.rot(js.c, js.s, &f.f))
+        };
+        let fp = self.origin_rot(&fl);
+        Force { n: self.origin_rot(&n) + self.p_o.cross(&fp), f: fp }
     }
 }
 

@@ -73,7 +73,13 @@ pub fn random_chain(rng: &mut Rng, n: usize, p_prismatic: f64) -> Chain {
             name: format!("j{i}"),
             kind,
             origin: Isometry3::from_parts(Translation3::from(rng.vec3(0.5)), rot),
-            axis: Unit::new_normalize(rng.unit_vec3()),
+            // Half the axes are coordinate axes (the fast paths), half general.
+            axis: match rng.next_u64() % 6 {
+                0 => Vector3::x_axis(),
+                1 => Vector3::y_axis(),
+                2 => Vector3::z_axis(),
+                _ => Unit::new_normalize(rng.unit_vec3()),
+            },
             limits: JointLimits::default(),
             friction: 0.0,
             damping: 0.0,
