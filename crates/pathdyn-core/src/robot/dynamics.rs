@@ -39,32 +39,29 @@
 //! # Workspace
 //!
 //! [`Workspace`] holds every buffer the recursions need, plus the chain's
-//! joint origins as rotation matrices and the bodies' spatial inertias. Each
-//! call compares the cached copies with the chain it is given (a few float
-//! comparisons per joint) and refreshes what changed, so a workspace can be
+//! joint origins as rotation matrices. Each call compares the cached origins
+//! and axes with the chain it is given (a few float comparisons per joint)
+//! and refreshes what changed, so a workspace can be
 //! reused with a modified chain; it resizes (allocates) only when the number
 //! of joints changes.
 //!
-//! All functions panic if a slice argument is shorter than `chain.dof()` (a
-//! programming error, like an index out of bounds).
+//! All functions panic if a slice argument is shorter than `chain.dof()` or
+//! the chain has fewer bodies than joints (programming errors, like an index
+//! out of bounds).
 
 use super::kinematics::{JointModel, JointState};
-use super::spatial::{Force, Motion, SpatialInertia, SpatialTransform};
-use super::{Chain, Inertia, Joint};
-use nalgebra::{DMatrix, Vector3};
+use super::spatial::{body_mul_motion, Force, Motion, SpatialInertia, SpatialTransform};
+use super::{Chain, Inertia, JointKind};
+use nalgebra::{DMatrix, Isometry3, Unit, Vector3};
 
 /// Scratch space for the recursions, sized for one chain; allocate it once
 /// and reuse it, the recursions then allocate nothing.
 #[derive(Clone, Debug)]
 pub struct Workspace {
-    /// Joints the cache below was built from.
-    src_joints: Vec<Joint>,
-    /// Bodies the cache below was built from.
-    src_bodies: Vec<Inertia>,
+    /// Origins, axes and kinds of the joints the cache below was built from.
+    src_joints: Vec<(Isometry3<f64>, Unit<Vector3<f64>>, JointKind)>,
     /// Joint origins as matrices.
     joints: Vec<JointModel>,
-    /// Spatial inertias of the bodies, own frame.
-    inertia: Vec<SpatialInertia>,
     /// Placement of body `i` in body `i - 1` at the current `q` (CRBA).
     x: Vec<SpatialTransform>,
     /// Joint states at the current `q` (RNEA and friends).
@@ -86,9 +83,7 @@ impl Workspace {
     pub fn new(chain: &Chain) -> Self {
         let mut ws = Self {
             src_joints: Vec::new(),
-            src_bodies: Vec::new(),
             joints: Vec::new(),
-            inertia: Vec::new(),
             x: Vec::new(),
             js: Vec::new(),
             f: Vec::new(),
@@ -102,23 +97,20 @@ impl Workspace {
         ws
     }
 
-    /// Makes the cached joint models and inertias those of `chain`.
+    /// Makes the cached joint models those of `chain` (and checks that the
+    /// chain has a body per joint).
     #[inline]
     fn sync(&mut self, chain: &Chain) {
         let n = chain.dof();
-        if self.joints.len() != n || chain.bodies.len() != n {
+        assert!(chain.bodies.len() >= n, "the chain has {} bodies for {n} joints", chain.bodies.len());
+        if self.joints.len() != n {
             self.resize(chain);
             return;
         }
-        for i in 0..n {
-            let (a, b) = (&chain.joints[i], &self.src_joints[i]);
-            if a.origin != b.origin || a.axis != b.axis || a.kind != b.kind {
-                self.src_joints[i] = a.clone();
+        for (i, (a, b)) in chain.joints.iter().zip(self.src_joints.iter_mut()).enumerate() {
+            if a.origin != b.0 || a.axis != b.1 || a.kind != b.2 {
+                *b = (a.origin, a.axis, a.kind);
                 self.joints[i] = JointModel::new(a);
-            }
-            if chain.bodies[i] != self.src_bodies[i] {
-                self.src_bodies[i] = chain.bodies[i];
-                self.inertia[i] = SpatialInertia::from_inertia(&chain.bodies[i]);
             }
         }
     }
@@ -126,12 +118,8 @@ impl Workspace {
     #[cold]
     fn resize(&mut self, chain: &Chain) {
         let n = chain.dof();
-        self.src_joints = chain.joints.clone();
+        self.src_joints = chain.joints.iter().map(|j| (j.origin, j.axis, j.kind)).collect();
         self.joints = chain.joints.iter().map(JointModel::new).collect();
-        // A chain with fewer bodies than joints is malformed; missing bodies
-        // count as massless.
-        self.src_bodies = (0..n).map(|i| chain.bodies.get(i).copied().unwrap_or_else(Inertia::zero)).collect();
-        self.inertia = self.src_bodies.iter().map(SpatialInertia::from_inertia).collect();
         self.x = vec![SpatialTransform::identity(); n];
         self.js = vec![JointState::default(); n];
         self.f = vec![Force::zero(); n];
@@ -179,10 +167,11 @@ fn s_dot(j: &JointModel, f: &Force) -> f64 {
     }
 }
 
-/// `I a` for a purely linear acceleration `a = [0; g]`: `[h × g; m g]`.
+/// `I a` for a purely linear acceleration `a = [0; g]`: `[c × m g; m g]`.
 #[inline(always)]
-fn inertia_times_linear(i: &SpatialInertia, g: &Vector3<f64>) -> Force {
-    Force { n: i.h.cross(g), f: g * i.mass }
+fn inertia_times_linear(b: &Inertia, g: &Vector3<f64>) -> Force {
+    let f = g * b.mass;
+    Force { n: b.com.cross(&f), f }
 }
 
 /// RNEA core: `qd`, `qdd` absent mean zero; `grav` true adds gravity.
@@ -215,8 +204,8 @@ fn rnea_impl(
         let qddi = qdd.map_or(0.0, |s| s[i]);
         v = j.motion_in(&js, &v) + s_times(j, qdi);
         a = j.motion_in(&js, &a) + s_times(j, qddi) + v_cross_s(j, &v, qdi);
-        let inertia = &ws.inertia[i];
-        ws.f[i] = inertia.mul_motion(&a) + v.cross_force(&inertia.mul_motion(&v));
+        let inertia = &chain.bodies[i];
+        ws.f[i] = body_mul_motion(inertia, &a) + v.cross_force(&body_mul_motion(inertia, &v));
         ws.js[i] = js;
     }
     let mut fc = Force::zero();
@@ -251,7 +240,7 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) 
     // Composite inertias, tip to base.
     let mut acc = SpatialInertia::zero();
     for i in (0..n).rev() {
-        let ici = ws.inertia[i].add(&acc);
+        let ici = SpatialInertia::from_inertia(&chain.bodies[i]).add(&acc);
         ws.ic[i] = ici;
         acc = ws.x[i].act_inertia(&ici);
     }
@@ -289,7 +278,7 @@ pub fn gravity_torques(chain: &Chain, ws: &mut Workspace, q: &[f64], g: &mut [f6
         let j = &ws.joints[i];
         let js = j.state(q[i]);
         a = j.vector_in(&js, &a);
-        ws.f[i] = inertia_times_linear(&ws.inertia[i], &a);
+        ws.f[i] = inertia_times_linear(&chain.bodies[i], &a);
         ws.js[i] = js;
     }
     let mut fc = Force::zero();
@@ -426,9 +415,9 @@ pub fn path_coefficients(
         v = j.motion_in(&js, &v) + s1;
         acc_b = j.motion_in(&js, &acc_b) + s_times(j, ddq[i]) + v_cross_s(j, &v, dq[i]);
         acc_c = j.vector_in(&js, &acc_c);
-        let inertia = &ws.inertia[i];
-        ws.f[i] = inertia.mul_motion(&acc_a);
-        ws.f2[i] = inertia.mul_motion(&acc_b) + v.cross_force(&inertia.mul_motion(&v));
+        let inertia = &chain.bodies[i];
+        ws.f[i] = body_mul_motion(inertia, &acc_a);
+        ws.f2[i] = body_mul_motion(inertia, &acc_b) + v.cross_force(&body_mul_motion(inertia, &v));
         ws.f3[i] = inertia_times_linear(inertia, &acc_c);
         ws.js[i] = js;
     }

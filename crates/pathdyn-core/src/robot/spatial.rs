@@ -351,6 +351,15 @@ impl SpatialInertia {
     }
 }
 
+/// `I m` for a body given by mass `m`, centre of mass `c` and inertia `I_c`
+/// about it (Pinocchio's form, no conversion to [`SpatialInertia`]):
+/// `f = m (v - c × w)` (linear momentum), `n = I_c w + c × f`.
+#[inline]
+pub fn body_mul_motion(b: &Inertia, m: &Motion) -> Force {
+    let f = (m.v - b.com.cross(&m.w)) * b.mass;
+    Force { n: b.inertia_com * m.w + b.com.cross(&f), f }
+}
+
 /// Rotation matrix about the unit axis `a` by the angle with cosine `c` and
 /// sine `s` (Rodrigues): `R = c 1 + s a× + (1 - c) a aᵀ`.
 #[inline]
@@ -439,6 +448,7 @@ mod tests {
         assert!((sum.matrix() - SpatialInertia::from_inertia(&b.merged(&b2)).matrix()).norm() < 1e-12);
         let m = Motion::new(Vector3::new(0.3, -1.0, 2.0), Vector3::new(-0.5, 0.2, 0.9));
         assert!((i.mul_motion(&m).to_vector() - i.matrix() * m.to_vector()).norm() < 1e-12);
+        assert!((body_mul_motion(&b, &m).to_vector() - i.matrix() * m.to_vector()).norm() < 1e-12);
     }
 
     #[test]
