@@ -49,7 +49,7 @@
 //! the chain has fewer bodies than joints (programming errors, like an index
 //! out of bounds).
 
-use super::kinematics::{JointModel, JointState};
+use super::kinematics::{AxisKind, JointModel, JointState};
 use super::spatial::{body_mul_motion, Force, Motion, SpatialInertia, SpatialTransform};
 use super::{Chain, Inertia, JointKind};
 use nalgebra::{DMatrix, Isometry3, Unit, Vector3};
@@ -135,10 +135,43 @@ fn check_len(n: usize, v: &[f64], what: &str) {
     assert!(v.len() >= n, "{what} has {} entries, the chain has {n} joints", v.len());
 }
 
+/// `a x`, with no products for a coordinate axis.
+#[inline(always)]
+fn axis_times(j: &JointModel, x: f64) -> Vector3<f64> {
+    match j.axis_kind {
+        AxisKind::X => Vector3::new(x, 0.0, 0.0),
+        AxisKind::Y => Vector3::new(0.0, x, 0.0),
+        AxisKind::Z => Vector3::new(0.0, 0.0, x),
+        AxisKind::General => j.axis * x,
+    }
+}
+
+/// `u × (a x)`, cheaper for a coordinate axis (`u × e_z x = x (u_y, -u_x, 0)`).
+#[inline(always)]
+fn cross_axis(j: &JointModel, u: &Vector3<f64>, x: f64) -> Vector3<f64> {
+    match j.axis_kind {
+        AxisKind::X => Vector3::new(0.0, u.z * x, -u.y * x),
+        AxisKind::Y => Vector3::new(-u.z * x, 0.0, u.x * x),
+        AxisKind::Z => Vector3::new(u.y * x, -u.x * x, 0.0),
+        AxisKind::General => u.cross(&(j.axis * x)),
+    }
+}
+
+/// `a · u`.
+#[inline(always)]
+fn axis_dot(j: &JointModel, u: &Vector3<f64>) -> f64 {
+    match j.axis_kind {
+        AxisKind::X => u.x,
+        AxisKind::Y => u.y,
+        AxisKind::Z => u.z,
+        AxisKind::General => j.axis.dot(u),
+    }
+}
+
 /// `S q` for a unit-axis joint: `[a q; 0]` (revolute) or `[0; a q]`.
 #[inline(always)]
 fn s_times(j: &JointModel, x: f64) -> Motion {
-    let k = j.axis * x;
+    let k = axis_times(j, x);
     if j.prismatic {
         Motion { w: Vector3::zeros(), v: k }
     } else {
@@ -149,11 +182,10 @@ fn s_times(j: &JointModel, x: f64) -> Motion {
 /// `v × S qd` with `S qd = [k; 0]` or `[0; k]`, exploiting the zero half.
 #[inline(always)]
 fn v_cross_s(j: &JointModel, v: &Motion, qd: f64) -> Motion {
-    let k = j.axis * qd;
     if j.prismatic {
-        Motion { w: Vector3::zeros(), v: v.w.cross(&k) }
+        Motion { w: Vector3::zeros(), v: cross_axis(j, &v.w, qd) }
     } else {
-        Motion { w: v.w.cross(&k), v: v.v.cross(&k) }
+        Motion { w: cross_axis(j, &v.w, qd), v: cross_axis(j, &v.v, qd) }
     }
 }
 
@@ -161,9 +193,9 @@ fn v_cross_s(j: &JointModel, v: &Motion, qd: f64) -> Motion {
 #[inline(always)]
 fn s_dot(j: &JointModel, f: &Force) -> f64 {
     if j.prismatic {
-        j.axis.dot(&f.f)
+        axis_dot(j, &f.f)
     } else {
-        j.axis.dot(&f.n)
+        axis_dot(j, &f.n)
     }
 }
 

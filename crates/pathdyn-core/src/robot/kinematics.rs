@@ -54,6 +54,10 @@ pub(crate) struct JointModel {
     pub rot_o: Matrix3<f64>,
     /// Whether `rot_o` is exactly the identity (skip the product).
     pub rot_o_identity: bool,
+    /// `rot_o` as a signed permutation, if it is one: `(R_o x)_i = sign_i x_{perm_i}`.
+    pub rot_o_perm: Option<([usize; 3], [f64; 3])>,
+    /// The same for `R_oᵀ`.
+    pub rot_o_perm_t: Option<([usize; 3], [f64; 3])>,
     /// Position of the joint frame in the parent body frame.
     pub p_o: Vector3<f64>,
     /// Unit axis (joint frame = body frame coordinates).
@@ -66,7 +70,15 @@ pub(crate) struct JointModel {
 
 impl JointModel {
     pub(crate) fn new(j: &Joint) -> Self {
-        let rot_o = *j.origin.rotation.to_rotation_matrix().matrix();
+        let mut rot_o = *j.origin.rotation.to_rotation_matrix().matrix();
+        let perm = signed_permutation(&rot_o);
+        if let Some((p, sg)) = perm {
+            rot_o = Matrix3::zeros();
+            for i in 0..3 {
+                rot_o[(i, p[i])] = sg[i];
+            }
+        }
+        let perm_t = signed_permutation(&rot_o.transpose());
         let axis = j.axis.into_inner();
         let axis_kind = if axis == Vector3::x() {
             AxisKind::X
@@ -80,6 +92,8 @@ impl JointModel {
         Self {
             rot_o,
             rot_o_identity: rot_o == Matrix3::identity(),
+            rot_o_perm: perm,
+            rot_o_perm_t: perm_t,
             p_o: j.origin.translation.vector,
             axis,
             axis_kind,
@@ -135,6 +149,8 @@ impl JointModel {
     fn origin_rot_t(&self, x: &Vector3<f64>) -> Vector3<f64> {
         if self.rot_o_identity {
             *x
+        } else if let Some((p, s)) = &self.rot_o_perm_t {
+            Vector3::new(s[0] * x[p[0]], s[1] * x[p[1]], s[2] * x[p[2]])
         } else {
             self.rot_o.tr_mul(x)
         }
@@ -145,6 +161,8 @@ impl JointModel {
     fn origin_rot(&self, x: &Vector3<f64>) -> Vector3<f64> {
         if self.rot_o_identity {
             *x
+        } else if let Some((p, s)) = &self.rot_o_perm {
+            Vector3::new(s[0] * x[p[0]], s[1] * x[p[1]], s[2] * x[p[2]])
         } else {
             self.rot_o * x
         }
@@ -190,6 +208,42 @@ impl JointModel {
         let fp = self.origin_rot(&fl);
         Force { n: self.origin_rot(&n) + self.p_o.cross(&fp), f: fp }
     }
+}
+
+/// Entries of a joint-origin rotation within this of 0 or ±1 are taken as
+/// exact, so that the rotation becomes a signed permutation and the
+/// transforms skip their products. Rotations by multiples of π/2 (URDF `rpy`,
+/// DH twists) miss exact 0 and ±1 only by rounding (~1e-16); snapping them
+/// changes results by at most this relative amount.
+pub(crate) const PERMUTATION_SNAP: f64 = 1e-12;
+
+/// `r` as a signed permutation `(r x)_i = sign_i x_{perm_i}`, if every entry is
+/// within [`PERMUTATION_SNAP`] of 0 or ±1 with one ±1 per row and column.
+fn signed_permutation(r: &Matrix3<f64>) -> Option<([usize; 3], [f64; 3])> {
+    let mut perm = [0usize; 3];
+    let mut sign = [0.0; 3];
+    let mut used = [false; 3];
+    for i in 0..3 {
+        let mut found = false;
+        for k in 0..3 {
+            let e = r[(i, k)];
+            if (e.abs() - 1.0).abs() <= PERMUTATION_SNAP {
+                if found || used[k] {
+                    return None;
+                }
+                found = true;
+                used[k] = true;
+                perm[i] = k;
+                sign[i] = e.signum();
+            } else if e.abs() > PERMUTATION_SNAP {
+                return None;
+            }
+        }
+        if !found {
+            return None;
+        }
+    }
+    Some((perm, sign))
 }
 
 fn check_len(chain: &Chain, v: &[f64], what: &str) {
@@ -386,4 +440,26 @@ pub fn tip_jacobian_dot_qd(chain: &Chain, q: &[f64], qd: &[f64]) -> Vector6<f64>
     let r = x.rot * chain.tip.translation.vector;
     let at = acc + alpha.cross(&r) + w.cross(&w.cross(&r));
     Vector6::new(at.x, at.y, at.z, alpha.x, alpha.y, alpha.z)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Rotation3;
+
+    #[test]
+    fn quarter_turns_are_signed_permutations_and_others_are_not() {
+        let h = std::f64::consts::FRAC_PI_2;
+        for (r, p, y) in [(h, 0.0, 0.0), (0.0, -h, 2.0 * h), (h, h, -h), (0.0, 0.0, 0.0)] {
+            let m = *Rotation3::from_euler_angles(r, p, y).matrix();
+            let (perm, sign) = signed_permutation(&m).expect("a quarter-turn rotation");
+            let x = Vector3::new(0.3, -1.7, 2.9);
+            let y = Vector3::new(sign[0] * x[perm[0]], sign[1] * x[perm[1]], sign[2] * x[perm[2]]);
+            assert!((y - m * x).norm() < 1e-15);
+        }
+        let m = *Rotation3::from_euler_angles(0.1, 0.0, 0.0).matrix();
+        assert!(signed_permutation(&m).is_none());
+        assert!(signed_permutation(&Matrix3::from_diagonal_element(1.0 + 1e-9)).is_none());
+        assert!(signed_permutation(&Matrix3::from_element(1.0)).is_none());
+    }
 }

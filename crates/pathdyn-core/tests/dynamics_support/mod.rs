@@ -66,9 +66,15 @@ pub fn random_chain(rng: &mut Rng, n: usize, p_prismatic: f64) -> Chain {
     let mut bodies = Vec::new();
     for i in 0..n {
         let kind = if rng.unit() < p_prismatic { JointKind::Prismatic } else { JointKind::Revolute };
-        // Every other origin has an exactly identity rotation, to exercise
-        // that fast path too.
-        let rot = if i % 2 == 0 { rng.rotation() } else { UnitQuaternion::identity() };
+        // Origins cycle through a general rotation, exactly none, and one by
+        // multiples of π/2 (a signed permutation up to rounding), to exercise
+        // the fast paths too.
+        let quarter = |rng: &mut Rng| (rng.next_u64() % 4) as f64 * std::f64::consts::FRAC_PI_2;
+        let rot = match i % 3 {
+            0 => rng.rotation(),
+            1 => UnitQuaternion::identity(),
+            _ => UnitQuaternion::from_euler_angles(quarter(rng), quarter(rng), quarter(rng)),
+        };
         joints.push(Joint {
             name: format!("j{i}"),
             kind,
