@@ -51,7 +51,7 @@
 
 use super::kinematics::{AxisKind, JointModel, JointState};
 use super::spatial::{body_mul_motion, Force, Motion, SpatialInertia, SpatialTransform};
-use super::{Chain, Inertia, JointKind};
+use super::{Chain, Inertia, Joint, JointKind};
 use nalgebra::{DMatrix, Isometry3, Unit, Vector3};
 
 /// Scratch space for the recursions, sized for one chain; allocate it once
@@ -107,8 +107,9 @@ impl Workspace {
             self.resize(chain);
             return;
         }
-        for (i, (a, b)) in chain.joints.iter().zip(self.src_joints.iter_mut()).enumerate() {
-            if a.origin != b.0 || a.axis != b.1 || a.kind != b.2 {
+        for i in 0..n {
+            let (a, b) = (&chain.joints[i], &mut self.src_joints[i]);
+            if !same_joint(a, b) {
                 *b = (a.origin, a.axis, a.kind);
                 self.joints[i] = JointModel::new(a);
             }
@@ -129,6 +130,27 @@ impl Workspace {
         self.m = DMatrix::zeros(n, n);
         self.bias = vec![0.0; n];
     }
+}
+
+/// Whether `a` has the cached origin, axis and kind (bitwise, branch-free;
+/// nalgebra's `==` iterates and is several times slower).
+#[inline(always)]
+fn same_joint(a: &Joint, b: &(Isometry3<f64>, Unit<Vector3<f64>>, JointKind)) -> bool {
+    let (q1, q2) = (&a.origin.rotation.coords, &b.0.rotation.coords);
+    let (t1, t2) = (&a.origin.translation.vector, &b.0.translation.vector);
+    let (x1, x2) = (a.axis.as_ref(), b.1.as_ref());
+    let d = |u: f64, v: f64| u.to_bits() ^ v.to_bits();
+    let diff = d(q1.x, q2.x)
+        | d(q1.y, q2.y)
+        | d(q1.z, q2.z)
+        | d(q1.w, q2.w)
+        | d(t1.x, t2.x)
+        | d(t1.y, t2.y)
+        | d(t1.z, t2.z)
+        | d(x1.x, x2.x)
+        | d(x1.y, x2.y)
+        | d(x1.z, x2.z);
+    diff == 0 && a.kind == b.2
 }
 
 fn check_len(n: usize, v: &[f64], what: &str) {
