@@ -280,6 +280,7 @@ pub fn rnea(chain: &Chain, ws: &mut Workspace, q: &[f64], qd: &[f64], qdd: &[f64
 /// Joint-space mass matrix `M(q)` by the composite rigid-body algorithm
 /// (Featherstone Table 6.2; `m` is `n x n`, resized if it is not; both
 /// triangles are filled).
+#[allow(clippy::needless_range_loop)] // several parallel arrays
 pub fn crba(chain: &Chain, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) {
     ws.sync(chain);
     let n = chain.dof();
@@ -321,7 +322,8 @@ pub fn crba(chain: &Chain, ws: &mut Workspace, q: &[f64], m: &mut DMatrix<f64>) 
 /// Gravity torques `g(q) = ID(q, 0, 0)`.
 ///
 /// With no motion every body's acceleration is the rotated `-g`, purely
-/// linear, so each body force is `[h × a; m a]`.
+/// linear, so each body force is `[c × m a; m a]`.
+#[allow(clippy::needless_range_loop)] // several parallel arrays
 pub fn gravity_torques(chain: &Chain, ws: &mut Workspace, q: &[f64], g: &mut [f64]) {
     ws.sync(chain);
     let n = chain.dof();
@@ -386,7 +388,8 @@ fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
         for k in 0..j {
             d -= m[(j, k)] * m[(j, k)];
         }
-        if !(d > 0.0) || !d.is_finite() {
+        let positive = d.is_finite() && d > 0.0;
+        if !positive {
             return false;
         }
         let d = d.sqrt();
