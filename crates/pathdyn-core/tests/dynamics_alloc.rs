@@ -1,0 +1,74 @@
+//! The recursions allocate nothing once the workspace and outputs exist:
+//! a counting global allocator (per thread) sees no allocation during them.
+
+mod dynamics_support;
+
+use dynamics_support::*;
+use nalgebra::{DMatrix, Matrix6xX};
+use pathdyn_core::robot::dynamics::*;
+use pathdyn_core::robot::kinematics::{tip_jacobian, tip_jacobian_dot, tip_jacobian_dot_qd};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+struct Counting;
+
+thread_local! {
+    static ALLOCS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(l) }
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) }
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
+        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(p, l, n) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn allocs() -> usize {
+    ALLOCS.with(|c| c.get())
+}
+
+#[test]
+fn recursions_do_not_allocate() {
+    let mut rng = Rng::new(41);
+    let mut chain = random_chain(&mut rng, 7, 0.3);
+    let n = chain.dof();
+    let mut ws = Workspace::new(&chain);
+    let (q, qd, qdd) = random_state(&mut rng, &chain);
+    let (mut t, mut a, mut b, mut c) = (vec![0.0; n], vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    let mut m = DMatrix::zeros(n, n);
+    let mut j = Matrix6xX::zeros(n);
+    let mut jd = Matrix6xX::zeros(n);
+    let mut run = |chain: &pathdyn_core::robot::Chain, ws: &mut Workspace| {
+        rnea(chain, ws, &q, &qd, &qdd, &mut t);
+        crba(chain, ws, &q, &mut m);
+        gravity_torques(chain, ws, &q, &mut t);
+        coriolis_torques(chain, ws, &q, &qd, &mut t);
+        forward_dynamics(chain, ws, &q, &qd, &qdd, &mut t);
+        path_coefficients(chain, ws, &q, &qd, &qdd, &mut a, &mut b, &mut c);
+        tip_jacobian(chain, &q, &mut j);
+        tip_jacobian_dot(chain, &q, &qd, &mut jd);
+        std::hint::black_box(tip_jacobian_dot_qd(chain, &q, &qd));
+    };
+    let before = allocs();
+    run(&chain, &mut ws);
+    assert_eq!(allocs(), before, "allocation in a recursion");
+    // A changed joint origin refreshes the cache in place, still no allocation.
+    chain.joints[3].origin.translation.vector.x += 0.1;
+    let before = allocs();
+    run(&chain, &mut ws);
+    assert_eq!(allocs(), before, "allocation when refreshing the cache");
+    // The counter works: a Vec allocates.
+    let before = allocs();
+    std::hint::black_box(vec![1.0; 10]);
+    assert!(allocs() > before);
+}
