@@ -50,10 +50,7 @@ fn jacobian_and_its_derivative_match_finite_differences() {
             let jdqd = tip_jacobian_dot_qd(&chain, &q, &qd);
             let fd_jd = (jac(&chain, &axpy(&q, H, &qd)) - jac(&chain, &axpy(&q, -H, &qd))) / (2.0 * H);
             let fd_jdqd = &fd_jd * &qdv;
-            assert!(
-                (fd_jdqd - jdqd).amax() < FD_TOL * (1.0 + jdqd.amax()),
-                "{name}: Jdot qd {jdqd} vs {fd_jdqd}"
-            );
+            assert!((fd_jdqd - jdqd).amax() < FD_TOL * (1.0 + jdqd.amax()), "{name}: Jdot qd {jdqd} vs {fd_jdqd}");
             // The full Jdot matrix, and Jdot qd from it.
             let mut jd = Matrix6xX::zeros(0);
             tip_jacobian_dot(&chain, &q, &qd, &mut jd);

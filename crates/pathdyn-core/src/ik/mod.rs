@@ -29,7 +29,7 @@ use crate::robot::builtin::VerticalArm;
 use crate::robot::kinematics::{tip_jacobian, tip_jacobian_dot_qd, tip_pose};
 use crate::robot::Chain;
 use crate::JointSeries;
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix6xX, Rotation3, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix2, Matrix6xX, UnitQuaternion, Vector2, Vector3};
 
 /// Tolerances of the inverse kinematics, each with its reason.
 pub mod tol {
@@ -38,6 +38,10 @@ pub mod tol {
     /// kinematics check asks for, well above the rounding of a chain's
     /// forward kinematics (a few 1e-16 m per link).
     pub const RESIDUAL: f64 = 1e-13;
+    /// A point counts as reached when Newton could not get below
+    /// [`RESIDUAL`] but is within this: the accuracy the joint path promises
+    /// (forward kinematics of q(s) returns r(s) to 1e-10 m).
+    pub const ACCEPT_RESIDUAL: f64 = 1e-10;
     /// A task Jacobian whose smallest singular value is below this fraction
     /// of its largest is singular: q' = J⁻¹ r' would be amplified by more
     /// than 10⁸, meaning a stretched or folded arm, or a tip on an axis.
@@ -147,7 +151,7 @@ struct Solver<'a> {
     jac6: Matrix6xX<f64>,
     jt: DMatrix<f64>,
     /// Orientation to keep (world from tip), for the orientation task.
-    rot_target: Rotation3<f64>,
+    rot_target: UnitQuaternion<f64>,
     /// Joint-sum value to keep.
     sum_target: f64,
 }
@@ -181,7 +185,7 @@ impl<'a> Solver<'a> {
             n,
             jac6: Matrix6xX::zeros(n),
             jt: DMatrix::zeros(n, n),
-            rot_target: pose.rotation.to_rotation_matrix(),
+            rot_target: pose.rotation,
             sum_target,
         })
     }
@@ -212,7 +216,10 @@ impl<'a> Solver<'a> {
                 // Rotation that takes the current orientation to the target,
                 // as a world-frame rotation vector: small, so that
                 // δθ ≈ J_ω δq holds.
-                let err = self.rot_target * pose.rotation.to_rotation_matrix().inverse();
+                // (As a unit quaternion: its logarithm is robust near the
+                // identity, where the rotation matrix's acos of the trace
+                // can leave [-1, 1] by rounding.)
+                let err = self.rot_target * pose.rotation.inverse();
                 let w = err.scaled_axis();
                 for k in 0..3 {
                     e[3 + k] = w[k];
@@ -361,7 +368,8 @@ pub fn solve_path(
         }
         let r = Vector3::from_row_slice(path.r.row(i));
         let err = solver.solve_point(&mut q, &r);
-        if err > tol::RESIDUAL * 1e3 {
+        // `!(err <= ..)` so that a NaN residual is a failure too.
+        if !(err <= tol::ACCEPT_RESIDUAL) {
             return Err(IkError::Unreachable {
                 s: s[i],
                 r: [r[0], r[1], r[2]],

@@ -493,4 +493,3 @@ pub fn path_coefficients(
         fc = j.force_out(js, &f3);
     }
 }
-
