@@ -8,11 +8,15 @@
 
 use crate::cli::PlotKind;
 use crate::output::{CheckJson, CoefficientsJson, ResultJson, SpaceJson};
-use crate::problem::{Problem, ResolvedLimits, RobotSource};
+use crate::problem::{PathSpec, Problem, ProblemError, ResolvedLimits, RobotSource};
 use crate::tables::SpeedProfile;
 use anyhow::Result;
 use nalgebra::Vector3;
-use pathdyn_core::robot::Chain;
+use pathdyn_core::ik::{Derivatives, IkError, Task};
+use pathdyn_core::path::{CartesianPath, CartesianSamples, JointPath, PathError};
+use pathdyn_core::pipeline::{self as core_pipeline, PathInput, PipelineError, Timings};
+use pathdyn_core::projection::Coefficients;
+use pathdyn_core::robot::{urdf, Chain};
 use pathdyn_core::solve::Infeasible;
 use std::fmt;
 use std::path::Path;
@@ -84,10 +88,15 @@ pub fn robot(problem: &Problem) -> Result<(Chain, ResolvedLimits)> {
             chain.gravity = Vector3::from(*gravity);
             chain
         }
-        RobotSource::Urdf { .. } => {
-            // Wire: pathdyn_core::robot::urdf::load_chain(file, base.as_deref(), tip.as_deref()),
-            // its UrdfError mapped to a ProblemError on field `robot.urdf` (exit 2), then set gravity.
-            return Err(not_yet("URDF loading (robot::urdf::load_chain)"));
+        RobotSource::Urdf { file, base, tip, gravity } => {
+            let mut chain = urdf::load_chain(file, base.as_deref(), tip.as_deref()).map_err(|e| ProblemError {
+                file: problem.file.clone(),
+                line: None,
+                field: "robot.urdf".into(),
+                reason: e.to_string(),
+            })?;
+            chain.gravity = Vector3::from(*gravity);
+            chain
         }
     };
     // The second check, now that the joint count is known (a no-op repeat for
@@ -96,6 +105,107 @@ pub fn robot(problem: &Problem) -> Result<(Chain, ResolvedLimits)> {
     let joint_limits: Vec<_> = chain.joints.iter().map(|j| j.limits).collect();
     let limits = problem.limits.resolve(&problem.file, &joint_limits)?;
     Ok((chain, limits))
+}
+
+/// A problem error on a field of the problem file.
+fn field_error(problem: &Problem, field: &str, reason: impl fmt::Display) -> anyhow::Error {
+    ProblemError { file: problem.file.clone(), line: None, field: field.into(), reason: reason.to_string() }.into()
+}
+
+/// The path of the problem as the core's input.
+pub fn path_input(problem: &Problem, chain: &Chain) -> Result<PathInput> {
+    let field = |e: PathError| field_error(problem, "path", e);
+    let cartesian = |path: CartesianPath, seed: &[f64]| -> Result<PathInput> {
+        let arm = match &problem.robot {
+            RobotSource::VerticalArm { arm, .. } => Some(arm),
+            RobotSource::Urdf { .. } => None,
+        };
+        let task = Task::for_chain(chain.dof(), arm.is_some()).ok_or_else(|| {
+            field_error(
+                problem,
+                "path.type",
+                format!(
+                    "a Cartesian path needs 3 or 6 joints (or the vertical arm with three links); this robot has {}",
+                    chain.dof()
+                ),
+            )
+        })?;
+        let closed_form = arm.filter(|a| a.links.len() == 2 && chain.dof() == 3).cloned();
+        Ok(PathInput::Cartesian { path, seed: seed.to_vec(), task, closed_form, derivatives: Derivatives::Analytic })
+    };
+    match &problem.path {
+        PathSpec::JointWaypoints { table, .. } => {
+            Ok(PathInput::Joint(JointPath::new(&table.s, &table.q).map_err(|e| field_error(problem, "path.file", e))?))
+        }
+        PathSpec::Line { from, to, ik_seed } => cartesian(CartesianPath::line(*from, *to).map_err(field)?, ik_seed),
+        PathSpec::Circle { circle: c, ik_seed } => cartesian(
+            CartesianPath::circle(c.center, c.radius, c.normal, c.start_angle, c.turns).map_err(field)?,
+            ik_seed,
+        ),
+        PathSpec::Spiral { spiral: p, ik_seed } => {
+            cartesian(CartesianPath::spiral(p.start, p.end_x, p.radius, p.turns, p.z).map_err(field)?, ik_seed)
+        }
+        PathSpec::Points { points, ik_seed, .. } => {
+            cartesian(CartesianPath::points(points).map_err(|e| field_error(problem, "path.file", e))?, ik_seed)
+        }
+    }
+}
+
+/// A failure of the kinematic stages: an unreachable or singular point or a
+/// joint leaving its range means the path cannot be followed (exit 3).
+fn kinematic_error(e: PipelineError) -> anyhow::Error {
+    match e {
+        PipelineError::Ik(IkError::Task(reason)) => anyhow::anyhow!("inverse kinematics: {reason}"),
+        PipelineError::Ik(ik) => {
+            let (s, joint, limit) = match &ik {
+                IkError::Unreachable { s, .. } => (*s, None, "workspace"),
+                IkError::Singular { s, .. } => (*s, None, "singularity"),
+                IkError::JointLimit { s, joint, .. } => (*s, Some(*joint), "position"),
+                IkError::Task(_) => unreachable!("handled above"),
+            };
+            InfeasibleError(Infeasible { s, index: 0, joint, limit: limit.into(), reason: ik.to_string() }).into()
+        }
+        other => anyhow::anyhow!("{other}"),
+    }
+}
+
+/// Robot, path, joint path and coefficients, timed.
+pub struct Projected {
+    /// The chain.
+    pub chain: Chain,
+    /// Its limits.
+    pub limits: ResolvedLimits,
+    /// The projected dynamics on the grid.
+    pub coeffs: Coefficients,
+    /// The tip's path samples (Cartesian paths).
+    pub cartesian: Option<CartesianSamples>,
+    /// Stage timings.
+    pub timings: Timings,
+}
+
+/// The stages up to the coefficients.
+pub fn project(problem: &Problem) -> Result<Projected> {
+    let (chain, limits) = robot(problem)?;
+    let input = path_input(problem, &chain)?;
+    let mut timings = Timings::default();
+    let (coeffs, cartesian) =
+        core_pipeline::project(&chain, &input, problem.grid_points, &mut timings).map_err(kinematic_error)?;
+    Ok(Projected { chain, limits, coeffs, cartesian, timings })
+}
+
+/// `pathdyn coefficients`: the projected dynamics.
+pub fn coefficients(problem: &Problem) -> Result<CoefficientsJson> {
+    let p = project(problem)?;
+    let c = &p.coeffs;
+    Ok(CoefficientsJson {
+        s: c.s().to_vec(),
+        q: c.joints.q.to_nested(),
+        dq: c.joints.dq.to_nested(),
+        ddq: c.joints.ddq.to_nested(),
+        a: c.a.to_nested(),
+        b: c.b.to_nested(),
+        c: c.c.to_nested(),
+    })
 }
 
 /// `pathdyn solve`: the time-optimal motion.
@@ -108,12 +218,6 @@ pub fn solve(problem: &Problem) -> Result<ResultJson> {
     // chosen by problem.method (solve::), an Infeasible mapped to
     // InfeasibleError (exit 3); then fill ResultJson with timings from `clock`.
     Err(not_yet("solve (path, IK, projection, mobility space, time-optimal solver)"))
-}
-
-/// `pathdyn coefficients`: the projected dynamics.
-pub fn coefficients(problem: &Problem) -> Result<CoefficientsJson> {
-    let (_chain, _limits) = robot(problem)?;
-    Err(not_yet("coefficients (path, IK, projection)"))
 }
 
 /// A triangle mesh of the mobility space's surface, in (u, x, s).
