@@ -1,0 +1,603 @@
+//! The polygon of admissible `(u, x)` at one grid point (§3.1, eqs. 13-15),
+//! the maximum velocity curve (eq. 14) and the admissible `u` interval at a
+//! given `x`.
+//!
+//! Every row `lo <= alpha u + beta x + gamma <= hi` is a strip in the
+//! `(u, x)` plane. A row with `alpha != 0` bounds `u` by a line
+//! `u = p + q x` on each finite side (eq. 15 with the seed's `A = alpha`,
+//! `B = beta`); a row with `alpha = 0` bounds `x` only (eq. 13, right, and
+//! the speed limits of eq. 14). So the polygon is
+//!
+//! `{ (u, x) : x_lo <= x <= x_hi,  max_j L_j(x) <= u <= min_j U_j(x) }`
+//!
+//! where `x_lo >= 0` and `x_hi` come from folding all x-only rows, the `U_j`
+//! are the upper bounds on u and the `L_j` the lower ones. `min U` is a
+//! concave chain and `max L` a convex one: both are lower envelopes of lines
+//! (the dual of a convex hull), found by sorting the lines by slope and one
+//! stack pass, O(m log m). Their difference is concave, so the admissible x
+//! form one interval, found by walking the merged breakpoints.
+
+use super::constraints::{Rows, Side};
+
+/// An `alpha` this small next to `beta` makes the row a bound on x alone.
+/// Treating it as a line in u would divide by it and give lines of slope
+/// ~1e12 whose evaluation loses all digits; the x-only reading is off by
+/// `|alpha u / beta| <= 1e-12 |u|` in x, below any physical effect.
+pub const X_ONLY_REL: f64 = 1e-12;
+
+/// Relative slack before a polygon is declared empty: the u-interval width
+/// at the best x may be this much below zero (relative to `1 + |u|`) and the
+/// polygon is then one point. Rounding in the few products that form a line
+/// is ~1e-15; a clash that a physical limit causes is far larger.
+pub const EMPTY_REL: f64 = 1e-10;
+
+/// Two vertices closer than this (relative to `1 + |coordinate|`) are one:
+/// the edge between them has zero length and is dropped (e.g. where three
+/// lines meet, or where the polygon pinches to a segment or a point).
+pub const VERTEX_MERGE_REL: f64 = 1e-12;
+
+/// Default half-width in u of the box that closes a polygon no limit bounds
+/// in u, and default height of the box in x. Only drawing uses this part;
+/// every solver reads `unbounded` and the real edges.
+pub const DEFAULT_BOX: f64 = 1.0e3;
+
+/// What an edge of a polygon lies on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum EdgeTag {
+    /// One side of a row of the [`super::ConstraintSet`].
+    Row {
+        /// Row index within the point's rows.
+        row: usize,
+        /// Which bound of the row.
+        side: Side,
+    },
+    /// The axis `x = sd^2 = 0`.
+    XMin,
+    /// The drawing box of an unbounded polygon (no limit there).
+    Clip,
+}
+
+/// A convex polygon in `(u, x)`: vertices counter-clockwise (u to the right,
+/// x up), starting at the lowest-x, lowest-u vertex; edge k joins vertex k and
+/// vertex k+1 (cyclic). A segment has two vertices and two edges (one per
+/// side), a point one vertex and one edge.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Polygon {
+    /// Vertices `[u, x]`.
+    pub vertices: Vec<[f64; 2]>,
+    /// Edge k runs from vertex k to vertex k+1.
+    pub edges: Vec<EdgeTag>,
+    /// True when some edge is [`EdgeTag::Clip`]: no limit bounds the polygon
+    /// there, and the vertices are those of its part inside the box.
+    pub unbounded: bool,
+}
+
+/// No `(u, x)` satisfies every row at this point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EmptyPolygon {
+    /// The x where the rows come closest to agreeing.
+    pub x: f64,
+    /// The row sides that clash there (a set containing a minimal certificate).
+    pub clash: Vec<EdgeTag>,
+}
+
+/// A row holds NaN or an infinite coefficient.
+#[derive(Clone, Debug, PartialEq)]
+pub enum PolygonError {
+    /// No admissible point.
+    Empty(EmptyPolygon),
+    /// Row `row` has a coefficient that is not finite (or a NaN bound).
+    NotFinite {
+        /// The row.
+        row: usize,
+    },
+}
+
+/// A line `u = p + q x` bounding u.
+#[derive(Clone, Copy, Debug)]
+struct Line {
+    p: f64,
+    q: f64,
+    tag: EdgeTag,
+}
+
+impl Line {
+    #[inline]
+    fn at(&self, x: f64) -> f64 {
+        self.p + self.q * x
+    }
+}
+
+/// x of the crossing of two lines of different slopes.
+#[inline]
+fn cross(a: &Line, b: &Line) -> f64 {
+    (b.p - a.p) / (a.q - b.q)
+}
+
+/// Lower envelope (pointwise minimum) of `lines` over all x, into `hull`
+/// (slopes strictly decreasing) and `brk` (`brk[k]` = where `hull[k]` hands
+/// over to `hull[k+1]`). Sorts `lines`.
+fn lower_envelope(lines: &mut [Line], hull: &mut Vec<Line>, brk: &mut Vec<f64>) {
+    hull.clear();
+    brk.clear();
+    // Slope descending; among equal slopes the lowest line first. Ties on
+    // both keep the lower row index (stable order for duplicate lines).
+    lines.sort_unstable_by(|a, b| {
+        b.q.total_cmp(&a.q).then(a.p.total_cmp(&b.p)).then_with(|| tag_key(&a.tag).cmp(&tag_key(&b.tag)))
+    });
+    for l in lines.iter() {
+        if let Some(last) = hull.last() {
+            if last.q == l.q {
+                continue; // parallel and not lower: never on the envelope
+            }
+        }
+        while hull.len() >= 2 {
+            let n = hull.len();
+            let x_prev = brk[n - 2];
+            let x_new = cross(&hull[n - 2], l);
+            if x_new <= x_prev {
+                hull.pop();
+                brk.pop();
+            } else {
+                break;
+            }
+        }
+        if let Some(last) = hull.last() {
+            brk.push(cross(last, l));
+        }
+        hull.push(*l);
+    }
+}
+
+fn tag_key(t: &EdgeTag) -> (usize, u8) {
+    match *t {
+        EdgeTag::Row { row, side } => (row, if side == Side::Upper { 0 } else { 1 }),
+        EdgeTag::XMin => (usize::MAX, 0),
+        EdgeTag::Clip => (usize::MAX, 1),
+    }
+}
+
+/// Keep only the part of an envelope over `[x0, x1]`.
+fn clip_envelope(hull: &mut Vec<Line>, brk: &mut Vec<f64>, x0: f64, x1: f64) {
+    // Drop lines whose segment ends at or before x0.
+    let first = brk.iter().take_while(|&&b| b <= x0).count();
+    if first > 0 {
+        hull.drain(..first);
+        brk.drain(..first);
+    }
+    // Drop lines whose segment starts at or after x1.
+    let keep = brk.iter().take_while(|&&b| b < x1).count();
+    hull.truncate(keep + 1);
+    brk.truncate(keep);
+}
+
+/// Piecewise-linear envelope evaluation: the segment index active just
+/// right of x (`right = true`) or just left of x.
+#[inline]
+fn seg(brk: &[f64], x: f64, right: bool) -> usize {
+    if right {
+        brk.iter().take_while(|&&b| b <= x).count()
+    } else {
+        brk.iter().take_while(|&&b| b < x).count()
+    }
+}
+
+/// The folded x bounds and the two envelopes of one point.
+struct Prepared {
+    xlo: f64,
+    xlo_tag: EdgeTag,
+    xhi: f64,
+    xhi_tag: EdgeTag,
+}
+
+/// Scratch space for building polygons; reuse one across all grid points so
+/// that the hot loop does not allocate.
+#[derive(Clone, Debug)]
+pub struct PolygonBuilder {
+    up: Vec<Line>,
+    low: Vec<Line>,
+    hull_u: Vec<Line>,
+    brk_u: Vec<f64>,
+    hull_l: Vec<Line>,
+    brk_l: Vec<f64>,
+    ts: Vec<f64>,
+    /// Half-width in u of the box closing a polygon that no limit bounds in u.
+    pub u_box: f64,
+    /// Height of the box closing a polygon that no limit bounds in x.
+    pub x_box: f64,
+}
+
+impl Default for PolygonBuilder {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+/// Feasible x-range result.
+struct Range {
+    xa: f64,
+    xb: f64,
+}
+
+impl PolygonBuilder {
+    /// A builder with the default box [`DEFAULT_BOX`].
+    pub fn new() -> Self {
+        Self {
+            up: Vec::new(),
+            low: Vec::new(),
+            hull_u: Vec::new(),
+            brk_u: Vec::new(),
+            hull_l: Vec::new(),
+            brk_l: Vec::new(),
+            ts: Vec::new(),
+            u_box: DEFAULT_BOX,
+            x_box: DEFAULT_BOX,
+        }
+    }
+
+    /// Fold x-only rows into `[x_lo, x_hi]`, split the others into bounding
+    /// lines, build both envelopes over `[x_lo, x_hi]`.
+    fn prepare(&mut self, rows: &Rows<'_>) -> Result<Prepared, PolygonError> {
+        self.up.clear();
+        self.low.clear();
+        let mut xlo = 0.0;
+        let mut xlo_tag = EdgeTag::XMin;
+        let mut xhi = f64::INFINITY;
+        let mut xhi_tag = EdgeTag::Clip;
+        for k in 0..rows.len() {
+            let (a, b, c, lo, hi) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+            if !(a.is_finite() && b.is_finite() && c.is_finite()) || lo.is_nan() || hi.is_nan() {
+                return Err(PolygonError::NotFinite { row: k });
+            }
+            let upper = EdgeTag::Row { row: k, side: Side::Upper };
+            let lower = EdgeTag::Row { row: k, side: Side::Lower };
+            if a == 0.0 || a.abs() <= X_ONLY_REL * b.abs() {
+                // eq. (13) right / eq. (14): a bound on x alone.
+                if b == 0.0 {
+                    let slack = EMPTY_REL * (1.0 + c.abs());
+                    if c > hi + slack {
+                        return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![upper] }));
+                    }
+                    if c < lo - slack {
+                        return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lower] }));
+                    }
+                    continue;
+                }
+                let (top, top_tag, bot, bot_tag) = if b > 0.0 {
+                    ((hi - c) / b, upper, (lo - c) / b, lower)
+                } else {
+                    ((lo - c) / b, lower, (hi - c) / b, upper)
+                };
+                if top < xhi {
+                    xhi = top;
+                    xhi_tag = top_tag;
+                }
+                if bot > xlo {
+                    xlo = bot;
+                    xlo_tag = bot_tag;
+                }
+                continue;
+            }
+            // eq. (15): u = (bound - gamma - beta x) / alpha.
+            let q = -b / a;
+            let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
+            if ub.is_finite() {
+                self.up.push(Line { p: (ub - c) / a, q, tag: ub_tag });
+            } else if (a > 0.0 && ub < 0.0) || (a < 0.0 && ub > 0.0) {
+                // hi = -inf or lo = +inf: nothing satisfies this side.
+                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![ub_tag] }));
+            }
+            if lb.is_finite() {
+                // Stored negated: max L = -min(-L).
+                self.low.push(Line { p: -(lb - c) / a, q: -q, tag: lb_tag });
+            } else if (a > 0.0 && lb > 0.0) || (a < 0.0 && lb < 0.0) {
+                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
+            }
+        }
+        if xlo > xhi {
+            if xlo - xhi <= EMPTY_REL * (1.0 + xhi.abs()) {
+                xhi = xlo;
+            } else {
+                return Err(PolygonError::Empty(EmptyPolygon { x: xhi.max(0.0), clash: vec![xlo_tag, xhi_tag] }));
+            }
+        }
+        if self.up.is_empty() {
+            self.up.push(Line { p: self.u_box, q: 0.0, tag: EdgeTag::Clip });
+        }
+        if self.low.is_empty() {
+            self.low.push(Line { p: self.u_box, q: 0.0, tag: EdgeTag::Clip });
+        }
+        lower_envelope(&mut self.up, &mut self.hull_u, &mut self.brk_u);
+        lower_envelope(&mut self.low, &mut self.hull_l, &mut self.brk_l);
+        if !xhi.is_finite() {
+            // No row bounds x from above: every vertex lies below the highest
+            // breakpoint or the crossing of the two last lines; close the
+            // polygon well above all of them (and at least at x_box).
+            let mut top = self.x_box.max(xlo);
+            for &b in self.brk_u.iter().chain(self.brk_l.iter()) {
+                top = top.max(b);
+            }
+            let (lu, ll) = (self.hull_u[self.hull_u.len() - 1], self.hull_l[self.hull_l.len() - 1]);
+            let lln = Line { p: -ll.p, q: -ll.q, tag: ll.tag };
+            if lu.q != lln.q {
+                let xc = cross(&lu, &lln);
+                if xc.is_finite() {
+                    top = top.max(xc);
+                }
+            }
+            xhi = if top > self.x_box { 2.0 * top + 1.0 } else { top };
+        }
+        clip_envelope(&mut self.hull_u, &mut self.brk_u, xlo, xhi);
+        clip_envelope(&mut self.hull_l, &mut self.brk_l, xlo, xhi);
+        Ok(Prepared { xlo, xlo_tag, xhi, xhi_tag })
+    }
+
+    #[inline]
+    fn u_up(&self, x: f64, right: bool) -> (f64, usize) {
+        let k = seg(&self.brk_u, x, right);
+        (self.hull_u[k].at(x), k)
+    }
+
+    #[inline]
+    fn u_low(&self, x: f64, right: bool) -> (f64, usize) {
+        let k = seg(&self.brk_l, x, right);
+        (-self.hull_l[k].at(x), k)
+    }
+
+    /// The x-interval where `min U >= max L` (concave difference).
+    fn range(&mut self, pr: &Prepared) -> Result<Range, PolygonError> {
+        // Merged breakpoints t_0 = xlo < ... < t_K = xhi.
+        self.ts.clear();
+        self.ts.push(pr.xlo);
+        let (mut i, mut j) = (0, 0);
+        let (bu, bl) = (&self.brk_u, &self.brk_l);
+        while i < bu.len() || j < bl.len() {
+            let t = if j >= bl.len() || (i < bu.len() && bu[i] <= bl[j]) {
+                i += 1;
+                bu[i - 1]
+            } else {
+                j += 1;
+                bl[j - 1]
+            };
+            if t > *self.ts.last().unwrap_or(&f64::NEG_INFINITY) && t < pr.xhi {
+                self.ts.push(t);
+            }
+        }
+        if pr.xhi > pr.xlo {
+            self.ts.push(pr.xhi);
+        }
+        let g = |b: &Self, x: f64| b.u_up(x, true).0 - b.u_low(x, true).0;
+        // Argmax of the concave g over the breakpoints.
+        let mut best = 0;
+        let mut gbest = f64::NEG_INFINITY;
+        for (k, &t) in self.ts.iter().enumerate() {
+            let gt = g(self, t);
+            if gt > gbest {
+                gbest = gt;
+                best = k;
+            }
+        }
+        let xs = self.ts[best];
+        let scale = 1.0 + self.u_up(xs, true).0.abs() + self.u_low(xs, true).0.abs();
+        if gbest < -EMPTY_REL * scale || gbest.is_nan() {
+            return Err(PolygonError::Empty(self.clash_at(pr, xs)));
+        }
+        if gbest < 0.0 {
+            return Ok(Range { xa: xs, xb: xs });
+        }
+        // Lower end: first breakpoint interval where g turns non-negative.
+        let mut xa = self.ts[0];
+        if g(self, xa) < 0.0 {
+            for k in 0..best {
+                let (t0, t1) = (self.ts[k], self.ts[k + 1]);
+                if g(self, t1) >= 0.0 {
+                    let mid = 0.5 * (t0 + t1);
+                    let a = self.hull_u[seg(&self.brk_u, mid, true)];
+                    let b = self.hull_l[seg(&self.brk_l, mid, true)];
+                    let bl = Line { p: -b.p, q: -b.q, tag: b.tag };
+                    let x = if a.q != bl.q { cross(&a, &bl) } else { t1 };
+                    xa = if x.is_finite() { x.clamp(t0, t1) } else { t1 };
+                    break;
+                }
+            }
+        }
+        let last = self.ts.len() - 1;
+        let mut xb = self.ts[last];
+        if g(self, xb) < 0.0 {
+            for k in (best..last).rev() {
+                let (t0, t1) = (self.ts[k], self.ts[k + 1]);
+                if g(self, t0) >= 0.0 {
+                    let mid = 0.5 * (t0 + t1);
+                    let a = self.hull_u[seg(&self.brk_u, mid, true)];
+                    let b = self.hull_l[seg(&self.brk_l, mid, true)];
+                    let bl = Line { p: -b.p, q: -b.q, tag: b.tag };
+                    let x = if a.q != bl.q { cross(&a, &bl) } else { t0 };
+                    xb = if x.is_finite() { x.clamp(t0, t1) } else { t0 };
+                    break;
+                }
+            }
+        }
+        Ok(Range { xa, xb: xb.max(xa) })
+    }
+
+    fn clash_at(&self, pr: &Prepared, x: f64) -> EmptyPolygon {
+        let mut clash = Vec::with_capacity(6);
+        let mut add = |t: EdgeTag| {
+            if !clash.contains(&t) {
+                clash.push(t);
+            }
+        };
+        for right in [false, true] {
+            add(self.hull_u[self.u_up(x, right).1].tag);
+            add(self.hull_l[self.u_low(x, right).1].tag);
+        }
+        if x <= pr.xlo {
+            add(pr.xlo_tag);
+        }
+        if x >= pr.xhi {
+            add(pr.xhi_tag);
+        }
+        EmptyPolygon { x, clash }
+    }
+
+    /// The polygon of `rows` (§3.1, eqs. 13-15) into `out` (its vectors are
+    /// reused). Returns the polygon's largest x, the maximum velocity curve
+    /// squared (eq. 14), `+inf` when no limit bounds x.
+    pub fn build(&mut self, rows: &Rows<'_>, out: &mut Polygon) -> Result<f64, PolygonError> {
+        out.vertices.clear();
+        out.edges.clear();
+        out.unbounded = false;
+        let pr = self.prepare(rows)?;
+        let Range { xa, xb } = self.range(&pr)?;
+        let v = &mut out.vertices;
+        let e = &mut out.edges;
+        // Bottom.
+        let (ul, _) = self.u_low(xa, true);
+        let (uu, ku) = self.u_up(xa, true);
+        if xa <= pr.xlo && uu > ul {
+            v.push([ul, xa]);
+            e.push(pr.xlo_tag);
+            v.push([uu, xa]);
+        } else {
+            v.push([0.5 * (ul + uu), xa]);
+        }
+        // Right chain, upwards.
+        e.push(self.hull_u[ku].tag);
+        for k in ku..self.brk_u.len() {
+            let b = self.brk_u[k];
+            if b >= xb {
+                break;
+            }
+            if b > xa {
+                v.push([self.hull_u[k + 1].at(b), b]);
+                e.push(self.hull_u[k + 1].tag);
+            }
+        }
+        // Top.
+        let (ul, kl) = self.u_low(xb, false);
+        let (uu, _) = self.u_up(xb, false);
+        if xb >= pr.xhi && uu > ul {
+            v.push([uu, xb]);
+            e.push(pr.xhi_tag);
+            v.push([ul, xb]);
+        } else {
+            v.push([0.5 * (ul + uu), xb]);
+        }
+        // Left chain, downwards.
+        e.push(self.hull_l[kl].tag);
+        for k in (0..kl).rev() {
+            let b = self.brk_l[k];
+            if b <= xa {
+                break;
+            }
+            if b < xb {
+                v.push([-self.hull_l[k].at(b), b]);
+                e.push(self.hull_l[k].tag);
+            }
+        }
+        debug_assert_eq!(v.len(), e.len());
+        dedup(v, e);
+        out.unbounded = out.edges.contains(&EdgeTag::Clip);
+        Ok(if xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip { f64::INFINITY } else { xb })
+    }
+
+    /// The largest admissible x at this point (eq. 14, the maximum velocity
+    /// curve squared), `+inf` when no limit bounds x.
+    pub fn max_x(&mut self, rows: &Rows<'_>) -> Result<f64, PolygonError> {
+        let pr = self.prepare(rows)?;
+        let r = self.range(&pr)?;
+        if r.xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip {
+            Ok(f64::INFINITY)
+        } else {
+            Ok(r.xb)
+        }
+    }
+}
+
+fn same(a: [f64; 2], b: [f64; 2]) -> bool {
+    (a[0] - b[0]).abs() <= VERTEX_MERGE_REL * (1.0 + a[0].abs())
+        && (a[1] - b[1]).abs() <= VERTEX_MERGE_REL * (1.0 + a[1].abs())
+}
+
+/// Drop zero-length edges: of a run of equal vertices keep the first, with
+/// the outgoing edge of the last.
+fn dedup(v: &mut Vec<[f64; 2]>, e: &mut Vec<EdgeTag>) {
+    let n = v.len();
+    let mut w = 0;
+    for k in 0..n {
+        if w > 0 && same(v[w - 1], v[k]) {
+            e[w - 1] = e[k];
+        } else {
+            v[w] = v[k];
+            e[w] = e[k];
+            w += 1;
+        }
+    }
+    v.truncate(w);
+    e.truncate(w);
+    while v.len() > 1 && same(v[v.len() - 1], v[0]) {
+        v.pop();
+        e.pop();
+    }
+}
+
+/// The admissible `u` at a given `x` and which row sides bound it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UInterval {
+    /// Smallest admissible u (`-inf` if none bounds it).
+    pub lo: f64,
+    /// Largest admissible u (`+inf` if none bounds it).
+    pub hi: f64,
+    /// Who sets `lo` (`None` when unbounded).
+    pub lo_by: Option<EdgeTag>,
+    /// Who sets `hi` (`None` when unbounded).
+    pub hi_by: Option<EdgeTag>,
+}
+
+impl UInterval {
+    /// True when some u is admissible (`lo <= hi`).
+    pub fn is_feasible(&self) -> bool {
+        self.lo <= self.hi
+    }
+}
+
+/// `[u_min(x), u_max(x)]` at point rows `rows` (the horizontal cut of the
+/// polygon at x, eq. 15 evaluated at x), O(m), no allocation. Where x itself
+/// is inadmissible (x < 0 or an x-only row violated), the interval is
+/// `lo = +inf, hi = -inf` and both `*_by` name the offending side. A row whose
+/// two sides cross (lo > hi) gives an empty interval naming both.
+pub fn u_interval(rows: &Rows<'_>, x: f64) -> UInterval {
+    let bad = |t: EdgeTag| UInterval { lo: f64::INFINITY, hi: f64::NEG_INFINITY, lo_by: Some(t), hi_by: Some(t) };
+    if x < 0.0 {
+        return bad(EdgeTag::XMin);
+    }
+    let mut r = UInterval { lo: f64::NEG_INFINITY, hi: f64::INFINITY, lo_by: None, hi_by: None };
+    for k in 0..rows.len() {
+        let (a, b, c, lo, hi) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+        let upper = EdgeTag::Row { row: k, side: Side::Upper };
+        let lower = EdgeTag::Row { row: k, side: Side::Lower };
+        let rest = b * x + c;
+        if a == 0.0 || a.abs() <= X_ONLY_REL * b.abs() {
+            let slack = EMPTY_REL * (1.0 + rest.abs());
+            if rest > hi + slack {
+                return bad(upper);
+            }
+            if rest < lo - slack {
+                return bad(lower);
+            }
+            continue;
+        }
+        let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
+        let u_hi = (ub - rest) / a;
+        let u_lo = (lb - rest) / a;
+        if u_hi < r.hi {
+            r.hi = u_hi;
+            r.hi_by = Some(ub_tag);
+        }
+        if u_lo > r.lo {
+            r.lo = u_lo;
+            r.lo_by = Some(lb_tag);
+        }
+    }
+    r
+}
