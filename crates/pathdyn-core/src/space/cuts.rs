@@ -72,7 +72,8 @@ pub fn candidate_heights(rows: &Rows<'_>) -> Vec<f64> {
         }
         for &(a2, b2, r2) in &lines[i + 1..] {
             let det = a1 * b2 - a2 * b1;
-            if det != 0.0 {
+            // Lines parallel up to rounding cross nowhere that matters.
+            if det.abs() > 1e-12 * ((a1 * b2).abs() + (a2 * b1).abs()) {
                 xs.push((a1 * r2 - a2 * r1) / det);
             }
         }

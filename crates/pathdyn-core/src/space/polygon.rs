@@ -36,6 +36,13 @@ pub const EMPTY_REL: f64 = 1e-10;
 /// lines meet, or where the polygon pinches to a segment or a point).
 pub const VERTEX_MERGE_REL: f64 = 1e-12;
 
+/// Two slopes this close (relative) make two lines parallel: only the
+/// lower one can bound. Lines built as multiples of each other (a joint's
+/// torque and acceleration rows can be) differ in slope by rounding only,
+/// and their crossing at x ~ 1e15 is an artefact; treating them as parallel
+/// moves the envelope by at most `1e-12 |q| x`.
+pub const SLOPE_REL: f64 = 1e-12;
+
 /// Default half-width in u of the box that closes a polygon no limit bounds
 /// in u, and default height of the box in x. Only drawing uses this part;
 /// every solver reads `unbounded` and the real edges.
@@ -127,8 +134,12 @@ fn lower_envelope(lines: &mut [Line], hull: &mut Vec<Line>, brk: &mut Vec<f64>) 
     });
     for l in lines.iter() {
         if let Some(last) = hull.last() {
-            if last.q == l.q {
-                continue; // parallel and not lower: never on the envelope
+            if (last.q - l.q).abs() <= SLOPE_REL * (last.q.abs() + l.q.abs()) {
+                if l.p >= last.p {
+                    continue; // parallel and not lower: never on the envelope
+                }
+                hull.pop();
+                brk.pop();
             }
         }
         while hull.len() >= 2 {
@@ -279,7 +290,9 @@ impl PolygonBuilder {
                 continue;
             }
             // eq. (15): u = (bound - gamma - beta x) / alpha.
-            let q = -b / a;
+            // `+ 0.0` turns -0 into +0, so that sorting by slope groups all
+            // parallel lines together.
+            let q = -b / a + 0.0;
             let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
             if ub.is_finite() {
                 self.up.push(Line { p: (ub - c) / a, q, tag: ub_tag });
@@ -289,7 +302,7 @@ impl PolygonBuilder {
             }
             if lb.is_finite() {
                 // Stored negated: max L = -min(-L).
-                self.low.push(Line { p: -(lb - c) / a, q: -q, tag: lb_tag });
+                self.low.push(Line { p: -(lb - c) / a, q: -q + 0.0, tag: lb_tag });
             } else if (a > 0.0 && lb > 0.0) || (a < 0.0 && lb < 0.0) {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
             }
@@ -319,7 +332,7 @@ impl PolygonBuilder {
             }
             let (lu, ll) = (self.hull_u[self.hull_u.len() - 1], self.hull_l[self.hull_l.len() - 1]);
             let lln = Line { p: -ll.p, q: -ll.q, tag: ll.tag };
-            if lu.q != lln.q {
+            if (lu.q - lln.q).abs() > SLOPE_REL * (lu.q.abs() + lln.q.abs()) {
                 let xc = cross(&lu, &lln);
                 if xc.is_finite() {
                     top = top.max(xc);
