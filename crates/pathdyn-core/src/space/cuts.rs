@@ -107,8 +107,8 @@ pub fn polygon_by_cuts(rows: &Rows<'_>) -> Option<Vec<[f64; 2]>> {
     Some(simplify(v))
 }
 
-/// Remove repeated points and points on a straight line through their
-/// neighbours (cyclic).
+/// Remove repeated points and points within 1e-10 (relative) of the chord
+/// between their neighbours (cyclic): cut points that fall on an edge.
 pub fn simplify(mut v: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
     let close = |a: [f64; 2], b: [f64; 2]| {
         (a[0] - b[0]).abs() <= 1e-11 * (1.0 + a[0].abs()) && (a[1] - b[1]).abs() <= 1e-11 * (1.0 + a[1].abs())
@@ -121,12 +121,14 @@ pub fn simplify(mut v: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
         let mut removed = false;
         for k in 0..n {
             let (p, c, q) = (v[(k + n - 1) % n], v[k], v[(k + 1) % n]);
-            let d1 = [c[0] - p[0], c[1] - p[1]];
-            let d2 = [q[0] - c[0], q[1] - c[1]];
-            let cr = d1[0] * d2[1] - d1[1] * d2[0];
-            let dot = d1[0] * d2[0] + d1[1] * d2[1];
-            let l = (d1[0].hypot(d1[1])) * (d2[0].hypot(d2[1]));
-            if close(p, c) || (n > 2 && cr.abs() <= 1e-9 * l && dot >= 0.0) {
+            // Distance of c from the chord p-q, and c between p and q.
+            let d = [q[0] - p[0], q[1] - p[1]];
+            let e = [c[0] - p[0], c[1] - p[1]];
+            let len = d[0].hypot(d[1]);
+            let dist = (d[0] * e[1] - d[1] * e[0]).abs() / len;
+            let t = (d[0] * e[0] + d[1] * e[1]) / (len * len);
+            let flat = n > 2 && len > 0.0 && dist <= 1e-10 * (1.0 + c[0].abs() + c[1].abs()) && (0.0..=1.0).contains(&t);
+            if close(p, c) || flat {
                 v.remove(k);
                 removed = true;
                 break;
