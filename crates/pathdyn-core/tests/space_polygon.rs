@@ -169,7 +169,10 @@ fn envelopes_agree_with_cuts_on_random_strips() {
             Err(PolygonError::Empty(_)) => {
                 empty += 1;
                 // No cut finds a point either (with the box, in case u is free).
-                assert!(polygon_by_cuts(&with_box(&s, b.u_box).rows()).is_none(), "case {case}: cuts found a point\n{s:?}");
+                assert!(
+                    polygon_by_cuts(&with_box(&s, b.u_box).rows()).is_none(),
+                    "case {case}: cuts found a point\n{s:?}"
+                );
             }
             Err(e) => panic!("case {case}: {e:?}"),
         }
@@ -186,7 +189,10 @@ fn vertices_inside_points_and_outside_points() {
     for case in 0..3000 {
         let s = random_set(&mut rng, true);
         let Ok(xmax) = b.build(&s.rows(), &mut poly) else { panic!("anchored strips are never empty: {s:?}") };
-        assert!(xmax.is_infinite() || (poly.vertices.iter().map(|v| v[1]).fold(f64::MIN, f64::max) - xmax).abs() <= tol(xmax));
+        assert!(
+            xmax.is_infinite()
+                || (poly.vertices.iter().map(|v| v[1]).fold(f64::MIN, f64::max) - xmax).abs() <= tol(xmax)
+        );
         for v in &poly.vertices {
             assert!(satisfies(&s, v[0], v[1], 1e-9), "case {case}: vertex {v:?} violates a row\n{s:?}");
         }

@@ -30,7 +30,8 @@ fn grid(n: usize) -> Vec<f64> {
 fn torque_rows_evaluate_the_projected_torque() {
     let mut rng = Rng(1);
     let (np, n) = (6, 3);
-    let (a, b, c) = (series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -5.0, 5.0));
+    let (a, b, c) =
+        (series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -5.0, 5.0));
     let mut dqv = series(&mut rng, np, n, -1.0, 1.0);
     dqv.row_mut(2)[1] = 0.0; // joint 1 at rest at point 2
     let (tmin, tmax) = ([-3.0, -4.0, -5.0], [3.0, 6.0, 5.0]);
@@ -45,7 +46,8 @@ fn torque_rows_evaluate_the_projected_torque() {
         for j in 0..n {
             let (sdd, x) = (rng.unif(-3.0, 3.0), rng.unif(0.0, 4.0));
             let qd = dqv.row(i)[j];
-            let tau = a.row(i)[j] * sdd + b.row(i)[j] * x + c.row(i)[j] + fs[j] * qd.signum() * (qd != 0.0) as i32 as f64;
+            let tau =
+                a.row(i)[j] * sdd + b.row(i)[j] * x + c.row(i)[j] + fs[j] * qd.signum() * (qd != 0.0) as i32 as f64;
             assert!((r.value(j, 2.0 * sdd, x) - tau).abs() < 1e-12);
             let widen = if qd == 0.0 { fs[j] } else { 0.0 };
             assert_eq!((r.lo[j], r.hi[j]), (tmin[j] - widen, tmax[j] + widen));
@@ -61,7 +63,8 @@ fn torque_rows_evaluate_the_projected_torque() {
 fn viscous_rows_are_a_safe_inner_approximation_within_the_stated_error() {
     let mut rng = Rng(7);
     let (np, n) = (40, 2);
-    let (a, b, c) = (series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -1.0, 1.0));
+    let (a, b, c) =
+        (series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -2.0, 2.0), series(&mut rng, np, n, -1.0, 1.0));
     let dqv = series(&mut rng, np, n, -1.5, 1.5);
     let (tmin, tmax) = ([-4.0, -3.0], [4.0, 5.0]);
     let (fs, fd) = ([0.3, 0.0], [0.8, 1.5]);
@@ -105,6 +108,7 @@ fn viscous_rows_are_a_safe_inner_approximation_within_the_stated_error() {
 }
 
 #[test]
+#[allow(clippy::needless_range_loop)]
 fn speed_and_acceleration_rows() {
     let mut rng = Rng(3);
     let (np, n) = (5, 3);

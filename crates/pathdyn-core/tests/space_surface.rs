@@ -46,10 +46,8 @@ fn fundamental_forms_match_finite_differences_of_r() {
         let rv = scale(sub(r(u, v + h), r(u, v - h)), 0.5 / h);
         let ruu = scale(sub(sub(r(u + h, v), scale(r(u, v), 2.0)), scale(r(u - h, v), -1.0)), 1.0 / (h * h));
         let rvv = scale(sub(sub(r(u, v + h), scale(r(u, v), 2.0)), scale(r(u, v - h), -1.0)), 1.0 / (h * h));
-        let ruv = scale(
-            sub(sub(r(u + h, v + h), r(u + h, v - h)), sub(r(u - h, v + h), r(u - h, v - h))),
-            0.25 / (h * h),
-        );
+        let ruv =
+            scale(sub(sub(r(u + h, v + h), r(u + h, v - h)), sub(r(u - h, v + h), r(u - h, v - h))), 0.25 / (h * h));
         let nn = cross(ru, rv);
         let n = scale(nn, 1.0 / dot(nn, nn).sqrt());
         let (e, f, g) = (dot(ru, ru), dot(ru, rv), dot(rv, rv));
@@ -163,7 +161,9 @@ fn parallel_rulings_have_exactly_zero_gauss_curvature() {
     let n = 61;
     let s: Vec<f64> = (0..n).map(|i| i as f64 * 0.05).collect();
     let mut cs = ConstraintSet::new(s.clone());
-    cs.push_row(RowTag { joint: Some(0), limit: Limit::Torque }, |i| (1.0, 0.7, 0.0, -INF, 1.0 + 0.3 * (3.0 * s[i]).sin()));
+    cs.push_row(RowTag { joint: Some(0), limit: Limit::Torque }, |i| {
+        (1.0, 0.7, 0.0, -INF, 1.0 + 0.3 * (3.0 * s[i]).sin())
+    });
     cs.push_row(RowTag { joint: Some(1), limit: Limit::Torque }, |_| (1.0, 0.0, 0.0, -10.0, INF));
     cs.push_row(RowTag { joint: None, limit: Limit::Velocity }, |_| (0.0, 1.0, 0.0, -INF, 2.0));
     let space = MobilitySpace::build(&cs).unwrap();
@@ -206,7 +206,7 @@ fn mesh_is_closed_where_the_active_edges_change() {
     cs.push_row(RowTag { joint: Some(2), limit: Limit::Torque }, |i| (1.0, 1.0, 0.0, -INF, 5.0 - 3.0 * s[i]));
     let space = MobilitySpace::build(&cs).unwrap();
     let counts: Vec<usize> = space.polygons.iter().map(|p| p.edges.len()).collect();
-    assert!(counts.iter().any(|&c| c == 4) && counts.iter().any(|&c| c == 5), "{counts:?}");
+    assert!(counts.contains(&4) && counts.contains(&5), "{counts:?}");
     let mesh = ruled_mesh(&space, 3);
     assert_eq!(mesh.triangles.len(), mesh.tags.len());
     let defects = angle_defects(&mesh);

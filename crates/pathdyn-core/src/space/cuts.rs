@@ -127,7 +127,8 @@ pub fn simplify(mut v: Vec<[f64; 2]>) -> Vec<[f64; 2]> {
             let len = d[0].hypot(d[1]);
             let dist = (d[0] * e[1] - d[1] * e[0]).abs() / len;
             let t = (d[0] * e[0] + d[1] * e[1]) / (len * len);
-            let flat = n > 2 && len > 0.0 && dist <= 1e-10 * (1.0 + c[0].abs() + c[1].abs()) && (0.0..=1.0).contains(&t);
+            let flat =
+                n > 2 && len > 0.0 && dist <= 1e-10 * (1.0 + c[0].abs() + c[1].abs()) && (0.0..=1.0).contains(&t);
             if close(p, c) || flat {
                 v.remove(k);
                 removed = true;

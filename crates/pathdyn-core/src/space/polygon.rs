@@ -168,6 +168,39 @@ fn tag_key(t: &EdgeTag) -> (usize, u8) {
     }
 }
 
+/// Drop the lines that cannot be on the lower envelope over `[x0, x1]`: a
+/// line no lower than the lowest line at x0 at both ends (or than the lowest
+/// at x1) stays above it on the whole interval (both are linear). O(m), and
+/// with the speed limits folded into `[x0, x1]` it usually leaves one to
+/// three lines for the sort.
+fn prune(lines: &mut Vec<Line>, x0: f64, x1: f64) {
+    if lines.len() <= 2 {
+        return;
+    }
+    let (mut k0, mut k1) = (0, 0);
+    let (mut a0, mut a1) = (lines[0].at(x0), lines[0].at(x1));
+    let (mut b0, mut b1) = (a0, a1);
+    for (k, l) in lines.iter().enumerate().skip(1) {
+        let (v0, v1) = (l.at(x0), l.at(x1));
+        if v0 < a0 || (v0 == a0 && v1 < a1) {
+            (k0, a0, a1) = (k, v0, v1);
+        }
+        if v1 < b1 || (v1 == b1 && v0 < b0) {
+            (k1, b0, b1) = (k, v0, v1);
+        }
+    }
+    let mut k = 0;
+    lines.retain(|l| {
+        let me = k;
+        k += 1;
+        if me == k0 || me == k1 {
+            return true;
+        }
+        let (v0, v1) = (l.at(x0), l.at(x1));
+        !((v0 >= a0 && v1 >= a1) || (v0 >= b0 && v1 >= b1))
+    });
+}
+
 /// Keep only the part of an envelope over `[x0, x1]`.
 fn clip_envelope(hull: &mut Vec<Line>, brk: &mut Vec<f64>, x0: f64, x1: f64) {
     // Drop lines whose segment ends at or before x0.
@@ -292,17 +325,18 @@ impl PolygonBuilder {
             // eq. (15): u = (bound - gamma - beta x) / alpha.
             // `+ 0.0` turns -0 into +0, so that sorting by slope groups all
             // parallel lines together.
-            let q = -b / a + 0.0;
+            let inv = 1.0 / a;
+            let q = -b * inv + 0.0;
             let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
             if ub.is_finite() {
-                self.up.push(Line { p: (ub - c) / a, q, tag: ub_tag });
+                self.up.push(Line { p: (ub - c) * inv, q, tag: ub_tag });
             } else if (a > 0.0 && ub < 0.0) || (a < 0.0 && ub > 0.0) {
                 // hi = -inf or lo = +inf: nothing satisfies this side.
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![ub_tag] }));
             }
             if lb.is_finite() {
                 // Stored negated: max L = -min(-L).
-                self.low.push(Line { p: -(lb - c) / a, q: -q + 0.0, tag: lb_tag });
+                self.low.push(Line { p: (c - lb) * inv, q: -q + 0.0, tag: lb_tag });
             } else if (a > 0.0 && lb > 0.0) || (a < 0.0 && lb < 0.0) {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
             }
@@ -319,6 +353,10 @@ impl PolygonBuilder {
         }
         if self.low.is_empty() {
             self.low.push(Line { p: self.u_box, q: 0.0, tag: EdgeTag::Clip });
+        }
+        if xhi.is_finite() {
+            prune(&mut self.up, xlo, xhi);
+            prune(&mut self.low, xlo, xhi);
         }
         lower_envelope(&mut self.up, &mut self.hull_u, &mut self.brk_u);
         lower_envelope(&mut self.low, &mut self.hull_l, &mut self.brk_l);

@@ -151,7 +151,7 @@ pub fn torque_rows(
     check_len("tau_min", tau_min, n)?;
     check_len("tau_max", tau_max, n)?;
     for j in 0..n {
-        if !(tau_min[j] <= tau_max[j]) {
+        if tau_min[j].is_nan() || tau_max[j].is_nan() || tau_min[j] > tau_max[j] {
             return Err(RowError::Bounds { what: "torque", joint: j, lo: tau_min[j], hi: tau_max[j] });
         }
     }
@@ -288,7 +288,7 @@ pub fn acceleration_rows(
     check_len("amin", amin, n)?;
     check_len("amax", amax, n)?;
     for j in 0..n {
-        if !(amin[j] <= amax[j]) {
+        if amin[j].is_nan() || amax[j].is_nan() || amin[j] > amax[j] {
             return Err(RowError::Bounds { what: "acceleration", joint: j, lo: amin[j], hi: amax[j] });
         }
     }
@@ -305,7 +305,7 @@ pub fn acceleration_rows(
 /// is `|r'(s_i)|`.
 pub fn tool_speed_row(cs: &mut ConstraintSet, dr_norm: &[f64], v: f64) -> Result<(), RowError> {
     check_len("dr_norm", dr_norm, cs.points())?;
-    if !(v >= 0.0) {
+    if v.is_nan() || v < 0.0 {
         return Err(RowError::Param { what: "tool_speed", why: format!("must be >= 0, got {v}") });
     }
     append_rows(cs, vec![RowTag { joint: None, limit: Limit::ToolSpeed }], |i, out| {

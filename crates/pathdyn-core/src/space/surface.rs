@@ -136,7 +136,8 @@ pub fn gamma_series(cs: &ConstraintSet, row: usize) -> Vec<[f64; 3]> {
             let d0 = (s0 - s1) * (s0 - s2);
             let d1 = (s1 - s0) * (s1 - s2);
             let d2 = (s2 - s0) * (s2 - s1);
-            let fp = f0 * ((t - s1) + (t - s2)) / d0 + f1 * ((t - s0) + (t - s2)) / d1 + f2 * ((t - s0) + (t - s1)) / d2;
+            let fp =
+                f0 * ((t - s1) + (t - s2)) / d0 + f1 * ((t - s0) + (t - s2)) / d1 + f2 * ((t - s0) + (t - s1)) / d2;
             let fpp = 2.0 * (f0 / d0 + f1 / d1 + f2 / d2);
             gamma_derivatives(bbar[i], fp, fpp)
         })
@@ -337,7 +338,7 @@ pub fn angle_defects(mesh: &RuledMesh) -> Vec<Option<f64>> {
             sum[t[k] as usize] += norm(crossv(a, b)).atan2(dot(a, b));
         }
     }
-    sum.iter().zip(&inside).map(|(&s, &i)| i.then(|| 2.0 * std::f64::consts::PI - s)).collect()
+    sum.iter().zip(&inside).map(|(&s, &i)| i.then_some(2.0 * std::f64::consts::PI - s)).collect()
 }
 
 /// A third of the area of the triangles around each vertex.

@@ -1,0 +1,93 @@
+//! Polygons and the maximum velocity curve at 1000 grid points, 7 joints,
+//! torque + velocity + acceleration limits (21 rows per point), random but
+//! physically plausible coefficients: a = M q' with M symmetric positive
+//! definite, gravity below the torque limits so that rest is admissible.
+//!
+//! Run briefly: `cargo bench -p pathdyn-core --bench space -- --warm-up-time 1 --measurement-time 2`
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use pathdyn_core::space::constraints::ConstraintSet;
+use pathdyn_core::space::mobility::max_velocity_curve;
+use pathdyn_core::space::polygon::{Polygon, PolygonBuilder};
+use pathdyn_core::space::rows::{acceleration_rows, torque_rows, velocity_rows};
+use pathdyn_core::JointSeries;
+use std::hint::black_box;
+
+struct Rng(u64);
+impl Rng {
+    fn unif(&mut self, a: f64, b: f64) -> f64 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        a + (b - a) * ((self.0 >> 11) as f64 / (1u64 << 53) as f64)
+    }
+}
+
+/// The benchmark's constraint set (also used by its sanity check).
+fn problem(points: usize, n: usize) -> ConstraintSet {
+    let mut rng = Rng(2024);
+    let s: Vec<f64> = (0..points).map(|i| i as f64 / (points - 1) as f64).collect();
+    let (mut a, mut b, mut c) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut dq, mut ddq) = (Vec::new(), Vec::new());
+    for _ in 0..points {
+        // M = L L^T + I: SPD, entries ~ 1 kg m^2.
+        let l: Vec<f64> = (0..n * n).map(|_| rng.unif(-1.0, 1.0)).collect();
+        let qd: Vec<f64> = (0..n).map(|_| rng.unif(-2.0, 2.0)).collect();
+        let qdd: Vec<f64> = (0..n).map(|_| rng.unif(-3.0, 3.0)).collect();
+        for r in 0..n {
+            let mut ar = 0.0;
+            let mut br = 0.0;
+            for col in 0..n {
+                let mut m = if r == col { 1.0 } else { 0.0 };
+                for k in 0..n {
+                    m += l[r * n + k] * l[col * n + k];
+                }
+                ar += m * qd[col];
+                br += m * qdd[col] + 0.3 * m * qd[col] * qd[(col + 1) % n];
+            }
+            a.push(ar);
+            b.push(br);
+            c.push(rng.unif(-30.0, 30.0));
+        }
+        dq.extend_from_slice(&qd);
+        ddq.extend_from_slice(&qdd);
+    }
+    let js = |v: Vec<f64>| JointSeries::from_flat(n, v);
+    let (a, b, c, dq, ddq) = (js(a), js(b), js(c), js(dq), js(ddq));
+    let mut cs = ConstraintSet::new(s);
+    let tmax: Vec<f64> = (0..n).map(|j| 60.0 + 10.0 * j as f64).collect();
+    let tmin: Vec<f64> = tmax.iter().map(|t| -t).collect();
+    torque_rows(&mut cs, &a, &b, &c, &tmin, &tmax, None, None).unwrap();
+    velocity_rows(&mut cs, &dq, &vec![-2.5; n], &vec![2.5; n]).unwrap();
+    acceleration_rows(&mut cs, &dq, &ddq, &vec![-15.0; n], &vec![15.0; n]).unwrap();
+    cs
+}
+
+fn bench(cr: &mut Criterion) {
+    let cs = problem(1000, 7);
+    let mut builder = PolygonBuilder::new();
+    let mut polys = vec![Polygon::default(); cs.points()];
+    let mut xmax = vec![0.0; cs.points()];
+    // Warm the buffers, check the problem is feasible everywhere.
+    for i in 0..cs.points() {
+        xmax[i] = builder.build(&cs.rows(i), &mut polys[i]).expect("feasible benchmark problem");
+    }
+    let mean_v = polys.iter().map(|p| p.vertices.len()).sum::<usize>() as f64 / polys.len() as f64;
+    eprintln!("space bench: {} points, {} rows each, {mean_v:.1} vertices per polygon on average", cs.points(), cs.m());
+    cr.bench_function("polygons+mvc 1000 points 7 joints", |bch| {
+        bch.iter(|| {
+            for i in 0..cs.points() {
+                xmax[i] = builder.build(&cs.rows(i), &mut polys[i]).unwrap();
+            }
+            black_box(&xmax);
+        })
+    });
+    let mut out = Vec::with_capacity(cs.points());
+    cr.bench_function("mvc only 1000 points 7 joints", |bch| {
+        bch.iter(|| {
+            max_velocity_curve(&cs, &mut builder, &mut out).unwrap();
+            black_box(&out);
+        })
+    });
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
