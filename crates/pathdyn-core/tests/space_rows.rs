@@ -154,6 +154,19 @@ fn speed_and_acceleration_rows() {
         assert!((space.x_max[i] - xl).abs() <= 1e-12 * xl);
         assert!(space.polygons[i].unbounded);
     }
+    // The MVC alone (no polygons) is the same, and above it the u-interval
+    // is empty and names the speed limit that is exceeded.
+    let mut out = Vec::new();
+    pathdyn_core::space::mobility::max_velocity_curve(&cs2, &mut PolygonBuilder::new(), &mut out).unwrap();
+    assert_eq!(out, space.x_max);
+    for i in 0..np {
+        let iv = pathdyn_core::space::u_interval(&cs2.rows(i), 1.01 * space.x_max[i]);
+        assert!(!iv.is_feasible());
+        let Some(pathdyn_core::space::EdgeTag::Row { row, .. }) = iv.hi_by else { panic!("{iv:?}") };
+        let r = cs2.rows(i);
+        assert!((r.hi[row] / r.beta[row] - space.x_max[i]).abs() <= 1e-12 * space.x_max[i]);
+        assert!(pathdyn_core::space::u_interval(&cs2.rows(i), 0.99 * space.x_max[i]).is_feasible());
+    }
     assert!(velocity_rows(&mut cs2, &dqv, &[0.5, -1.0, -1.0], &vmax).is_err());
 }
 
