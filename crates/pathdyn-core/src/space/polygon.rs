@@ -129,9 +129,11 @@ fn lower_envelope(lines: &mut [Line], hull: &mut Vec<Line>, brk: &mut Vec<f64>) 
     brk.clear();
     // Slope descending; among equal slopes the lowest line first. Ties on
     // both keep the lower row index (stable order for duplicate lines).
-    lines.sort_unstable_by(|a, b| {
-        b.q.total_cmp(&a.q).then(a.p.total_cmp(&b.p)).then_with(|| tag_key(&a.tag).cmp(&tag_key(&b.tag)))
-    });
+    if lines.len() > 1 {
+        lines.sort_unstable_by(|a, b| {
+            b.q.total_cmp(&a.q).then(a.p.total_cmp(&b.p)).then_with(|| tag_key(&a.tag).cmp(&tag_key(&b.tag)))
+        });
+    }
     for l in lines.iter() {
         if let Some(last) = hull.last() {
             if (last.q - l.q).abs() <= SLOPE_REL * (last.q.abs() + l.q.abs()) {
@@ -173,32 +175,33 @@ fn tag_key(t: &EdgeTag) -> (usize, u8) {
 /// at x1) stays above it on the whole interval (both are linear). O(m), and
 /// with the speed limits folded into `[x0, x1]` it usually leaves one to
 /// three lines for the sort.
-fn prune(lines: &mut Vec<Line>, x0: f64, x1: f64) {
+fn prune(lines: &mut Vec<Line>, vals: &mut Vec<[f64; 2]>, x0: f64, x1: f64) {
     if lines.len() <= 2 {
         return;
     }
+    vals.clear();
+    vals.extend(lines.iter().map(|l| [l.at(x0), l.at(x1)]));
     let (mut k0, mut k1) = (0, 0);
-    let (mut a0, mut a1) = (lines[0].at(x0), lines[0].at(x1));
-    let (mut b0, mut b1) = (a0, a1);
-    for (k, l) in lines.iter().enumerate().skip(1) {
-        let (v0, v1) = (l.at(x0), l.at(x1));
-        if v0 < a0 || (v0 == a0 && v1 < a1) {
-            (k0, a0, a1) = (k, v0, v1);
+    for (k, v) in vals.iter().enumerate().skip(1) {
+        let (a, b) = (vals[k0], vals[k1]);
+        if v[0] < a[0] || (v[0] == a[0] && v[1] < a[1]) {
+            k0 = k;
         }
-        if v1 < b1 || (v1 == b1 && v0 < b0) {
-            (k1, b0, b1) = (k, v0, v1);
+        if v[1] < b[1] || (v[1] == b[1] && v[0] < b[0]) {
+            k1 = k;
         }
     }
-    let mut k = 0;
-    lines.retain(|l| {
-        let me = k;
-        k += 1;
-        if me == k0 || me == k1 {
-            return true;
+    let (a, b) = (vals[k0], vals[k1]);
+    let mut w = 0;
+    for k in 0..lines.len() {
+        let v = vals[k];
+        let dominated = (v[0] >= a[0] && v[1] >= a[1]) || (v[0] >= b[0] && v[1] >= b[1]);
+        if k == k0 || k == k1 || !dominated {
+            lines[w] = lines[k];
+            w += 1;
         }
-        let (v0, v1) = (l.at(x0), l.at(x1));
-        !((v0 >= a0 && v1 >= a1) || (v0 >= b0 && v1 >= b1))
-    });
+    }
+    lines.truncate(w);
 }
 
 /// Keep only the part of an envelope over `[x0, x1]`.
@@ -245,6 +248,7 @@ pub struct PolygonBuilder {
     hull_l: Vec<Line>,
     brk_l: Vec<f64>,
     ts: Vec<f64>,
+    vals: Vec<[f64; 2]>,
     /// Half-width in u of the box closing a polygon that no limit bounds in u.
     pub u_box: f64,
     /// Height of the box closing a polygon that no limit bounds in x.
@@ -274,6 +278,7 @@ impl PolygonBuilder {
             hull_l: Vec::new(),
             brk_l: Vec::new(),
             ts: Vec::new(),
+            vals: Vec::new(),
             u_box: DEFAULT_BOX,
             x_box: DEFAULT_BOX,
         }
@@ -355,8 +360,8 @@ impl PolygonBuilder {
             self.low.push(Line { p: self.u_box, q: 0.0, tag: EdgeTag::Clip });
         }
         if xhi.is_finite() {
-            prune(&mut self.up, xlo, xhi);
-            prune(&mut self.low, xlo, xhi);
+            prune(&mut self.up, &mut self.vals, xlo, xhi);
+            prune(&mut self.low, &mut self.vals, xlo, xhi);
         }
         lower_envelope(&mut self.up, &mut self.hull_u, &mut self.brk_u);
         lower_envelope(&mut self.low, &mut self.hull_l, &mut self.brk_l);
