@@ -204,6 +204,36 @@ fn prune(lines: &mut Vec<Line>, vals: &mut Vec<[f64; 2]>, x0: f64, x1: f64) {
     lines.truncate(w);
 }
 
+/// The lowest line so far at each end of `[x0, x1]`, for dropping lines
+/// online before they are stored.
+struct Best {
+    a: [f64; 2],
+    b: [f64; 2],
+}
+
+impl Best {
+    fn new() -> Self {
+        Self { a: [f64::INFINITY; 2], b: [f64::INFINITY; 2] }
+    }
+
+    /// Record a line; false when it is dominated by the best ones so far.
+    /// Strict domination only, so that among duplicates the first is kept.
+    #[inline]
+    fn offer(&mut self, l: &Line, x0: f64, x1: f64) -> bool {
+        let v = [l.at(x0), l.at(x1)];
+        if (v[0] > self.a[0] && v[1] > self.a[1]) || (v[0] > self.b[0] && v[1] > self.b[1]) {
+            return false;
+        }
+        if v[0] < self.a[0] || (v[0] == self.a[0] && v[1] < self.a[1]) {
+            self.a = v;
+        }
+        if v[1] < self.b[1] || (v[1] == self.b[1] && v[0] < self.b[0]) {
+            self.b = v;
+        }
+        true
+    }
+}
+
 /// Keep only the part of an envelope over `[x0, x1]`.
 fn clip_envelope(hull: &mut Vec<Line>, brk: &mut Vec<f64>, x0: f64, x1: f64) {
     // Drop lines whose segment ends at or before x0.
@@ -293,57 +323,39 @@ impl PolygonBuilder {
         let mut xlo_tag = EdgeTag::XMin;
         let mut xhi = f64::INFINITY;
         let mut xhi_tag = EdgeTag::Clip;
+        // Pass 1: x-only rows fold into [x_lo, x_hi] (eq. 13 right, eq. 14).
         for k in 0..rows.len() {
             let (a, b, c, lo, hi) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
             if !(a.is_finite() && b.is_finite() && c.is_finite()) || lo.is_nan() || hi.is_nan() {
                 return Err(PolygonError::NotFinite { row: k });
             }
+            if !(a == 0.0 || a.abs() <= X_ONLY_REL * b.abs()) {
+                continue;
+            }
             let upper = EdgeTag::Row { row: k, side: Side::Upper };
             let lower = EdgeTag::Row { row: k, side: Side::Lower };
-            if a == 0.0 || a.abs() <= X_ONLY_REL * b.abs() {
-                // eq. (13) right / eq. (14): a bound on x alone.
-                if b == 0.0 {
-                    let slack = EMPTY_REL * (1.0 + c.abs());
-                    if c > hi + slack {
-                        return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![upper] }));
-                    }
-                    if c < lo - slack {
-                        return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lower] }));
-                    }
-                    continue;
+            if b == 0.0 {
+                let slack = EMPTY_REL * (1.0 + c.abs());
+                if c > hi + slack {
+                    return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![upper] }));
                 }
-                let (top, top_tag, bot, bot_tag) = if b > 0.0 {
-                    ((hi - c) / b, upper, (lo - c) / b, lower)
-                } else {
-                    ((lo - c) / b, lower, (hi - c) / b, upper)
-                };
-                if top < xhi {
-                    xhi = top;
-                    xhi_tag = top_tag;
-                }
-                if bot > xlo {
-                    xlo = bot;
-                    xlo_tag = bot_tag;
+                if c < lo - slack {
+                    return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lower] }));
                 }
                 continue;
             }
-            // eq. (15): u = (bound - gamma - beta x) / alpha.
-            // `+ 0.0` turns -0 into +0, so that sorting by slope groups all
-            // parallel lines together.
-            let inv = 1.0 / a;
-            let q = -b * inv + 0.0;
-            let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
-            if ub.is_finite() {
-                self.up.push(Line { p: (ub - c) * inv, q, tag: ub_tag });
-            } else if (a > 0.0 && ub < 0.0) || (a < 0.0 && ub > 0.0) {
-                // hi = -inf or lo = +inf: nothing satisfies this side.
-                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![ub_tag] }));
+            let (top, top_tag, bot, bot_tag) = if b > 0.0 {
+                ((hi - c) / b, upper, (lo - c) / b, lower)
+            } else {
+                ((lo - c) / b, lower, (hi - c) / b, upper)
+            };
+            if top < xhi {
+                xhi = top;
+                xhi_tag = top_tag;
             }
-            if lb.is_finite() {
-                // Stored negated: max L = -min(-L).
-                self.low.push(Line { p: (c - lb) * inv, q: -q + 0.0, tag: lb_tag });
-            } else if (a > 0.0 && lb > 0.0) || (a < 0.0 && lb < 0.0) {
-                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
+            if bot > xlo {
+                xlo = bot;
+                xlo_tag = bot_tag;
             }
         }
         if xlo > xhi {
@@ -351,6 +363,43 @@ impl PolygonBuilder {
                 xhi = xlo;
             } else {
                 return Err(PolygonError::Empty(EmptyPolygon { x: xhi.max(0.0), clash: vec![xlo_tag, xhi_tag] }));
+            }
+        }
+        // Pass 2: the other rows bound u by lines (eq. 15). With x_hi finite,
+        // a line no lower at both ends of [x_lo, x_hi] than the best one
+        // seen so far is dropped at once (see `prune`).
+        let fin = xhi.is_finite();
+        let mut bu = Best::new();
+        let mut bl = Best::new();
+        for k in 0..rows.len() {
+            let (a, b, c, lo, hi) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+            if a == 0.0 || a.abs() <= X_ONLY_REL * b.abs() {
+                continue;
+            }
+            let upper = EdgeTag::Row { row: k, side: Side::Upper };
+            let lower = EdgeTag::Row { row: k, side: Side::Lower };
+            // u = (bound - gamma - beta x) / alpha. `+ 0.0` turns -0 into +0,
+            // so that sorting by slope groups all parallel lines together.
+            let inv = 1.0 / a;
+            let q = -b * inv + 0.0;
+            let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
+            if ub.is_finite() {
+                let l = Line { p: (ub - c) * inv, q, tag: ub_tag };
+                if !fin || bu.offer(&l, xlo, xhi) {
+                    self.up.push(l);
+                }
+            } else if (a > 0.0 && ub < 0.0) || (a < 0.0 && ub > 0.0) {
+                // hi = -inf or lo = +inf: nothing satisfies this side.
+                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![ub_tag] }));
+            }
+            if lb.is_finite() {
+                // Stored negated: max L = -min(-L).
+                let l = Line { p: (c - lb) * inv, q: -q + 0.0, tag: lb_tag };
+                if !fin || bl.offer(&l, xlo, xhi) {
+                    self.low.push(l);
+                }
+            } else if (a > 0.0 && lb > 0.0) || (a < 0.0 && lb < 0.0) {
+                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
             }
         }
         if self.up.is_empty() {
