@@ -113,10 +113,32 @@ fn is_false(b: &bool) -> bool {
 pub struct SpaceJson {
     /// Path coordinate.
     pub s: Vec<f64>,
-    /// Largest sd^2 with a non-empty polygon.
-    pub x_max: Vec<f64>,
+    /// Largest sd^2 with a non-empty polygon; null where no limit bounds it.
+    pub x_max: Vec<Option<f64>>,
     /// One polygon per grid point.
     pub polygons: Vec<PolygonJson>,
+    /// The ruled surfaces (§3.3) formed by each limit line along s.
+    #[serde(default)]
+    pub surfaces: Vec<SurfaceJson>,
+}
+
+/// The ruled surface traced along s by one limit row's lines (the seed's
+/// §3.3): its slope angle `gamma = -atan(B/A)` (the sign of eqs. 18-20) and
+/// the derivatives along s, from which the fundamental forms follow for any
+/// u along the line: `E = 1, F = 0, G = 1 + (u gamma')^2`,
+/// `N = -u gamma'' / sqrt(1 + (u gamma')^2)`. Null where `alpha = 0`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SurfaceJson {
+    /// Joint, or null.
+    pub joint: Option<usize>,
+    /// The limit (`torque`, `acceleration`, ...), both sides of its strip.
+    pub limit: String,
+    /// gamma(s_i), rad.
+    pub gamma: Vec<Option<f64>>,
+    /// gamma'(s_i), rad per unit of s.
+    pub gamma_d: Vec<Option<f64>>,
+    /// gamma''(s_i).
+    pub gamma_dd: Vec<Option<f64>>,
 }
 
 /// One stretch of a checked profile outside the space.

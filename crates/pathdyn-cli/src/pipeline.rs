@@ -7,17 +7,21 @@
 //! `not_yet` call stands.
 
 use crate::cli::PlotKind;
-use crate::output::{CheckJson, CoefficientsJson, ResultJson, SpaceJson};
+use crate::output::{CheckJson, CoefficientsJson, EdgeJson, PolygonJson, ResultJson, SpaceJson, SurfaceJson};
 use crate::problem::{PathSpec, Problem, ProblemError, ResolvedLimits, RobotSource};
 use crate::tables::SpeedProfile;
 use anyhow::Result;
 use nalgebra::Vector3;
 use pathdyn_core::ik::{Derivatives, IkError, Task};
 use pathdyn_core::path::{CartesianPath, CartesianSamples, JointPath, PathError};
-use pathdyn_core::pipeline::{self as core_pipeline, PathInput, PipelineError, Timings};
+use pathdyn_core::pipeline::{self as core_pipeline, LimitSpec, PathInput, PipelineError, Timings};
 use pathdyn_core::projection::Coefficients;
 use pathdyn_core::robot::{urdf, Chain};
 use pathdyn_core::solve::Infeasible;
+use pathdyn_core::space::mobility::{edge_name, MobilitySpace, SpaceError};
+use pathdyn_core::space::polygon::EdgeTag;
+use pathdyn_core::space::surface::{gamma_series, ruled_mesh};
+use pathdyn_core::space::{ConstraintSet, Side};
 use std::fmt;
 use std::path::Path;
 use std::time::Instant;
@@ -228,11 +232,114 @@ pub struct Mesh {
     pub triangles: Vec<[u32; 3]>,
 }
 
+/// The problem's limits in the core's terms.
+pub fn limit_spec(p: &Projected) -> LimitSpec {
+    let l = &p.limits;
+    let any = |v: &[f64]| v.iter().any(|x| x.is_finite());
+    let friction = l.friction.then(|| {
+        (
+            p.chain.joints.iter().map(|j| j.friction).collect::<Vec<_>>(),
+            p.chain.joints.iter().map(|j| j.damping).collect::<Vec<_>>(),
+        )
+    });
+    LimitSpec {
+        torque: (any(&l.torque_min) || any(&l.torque_max)).then(|| (l.torque_min.clone(), l.torque_max.clone())),
+        velocity: any(&l.velocity).then(|| l.velocity.clone()),
+        acceleration: any(&l.acceleration).then(|| l.acceleration.clone()),
+        tool_speed: l.tool_speed.is_finite().then_some(l.tool_speed),
+        coulomb: friction.as_ref().map(|f| f.0.clone()),
+        viscous: friction.map(|f| f.1),
+    }
+}
+
+/// The constraint rows of a projected problem.
+pub fn constraints(p: &mut Projected) -> Result<ConstraintSet> {
+    let spec = limit_spec(p);
+    let cs = p
+        .timings
+        .time("constraints", || core_pipeline::constraint_set(&p.chain, &p.coeffs, p.cartesian.as_ref(), &spec))
+        .map_err(|e| anyhow::anyhow!("constraint rows: {e}"))?;
+    Ok(cs)
+}
+
+/// An empty polygon means the path cannot be followed (exit 3).
+fn space_error(e: SpaceError) -> anyhow::Error {
+    match &e {
+        SpaceError::Empty { s, index, clash, .. } => {
+            let first = clash.iter().find(|c| c.limit != "x_min").or(clash.first());
+            InfeasibleError(Infeasible {
+                s: *s,
+                index: *index,
+                joint: first.and_then(|c| c.joint),
+                limit: first.map_or("unknown".into(), |c| c.limit.clone()),
+                reason: e.to_string(),
+            })
+            .into()
+        }
+        _ => anyhow::anyhow!("mobility space: {e}"),
+    }
+}
+
+/// JSON has no infinity: an unbounded x_max is written as null.
+fn finite_or_none(v: f64) -> Option<f64> {
+    v.is_finite().then_some(v)
+}
+
 /// `pathdyn space`: the mobility space, and its mesh when asked for.
 pub fn space(problem: &Problem, want_mesh: bool) -> Result<(SpaceJson, Option<Mesh>)> {
-    let (_chain, _limits) = robot(problem)?;
-    let _ = want_mesh;
-    Err(not_yet("mobility space (path, IK, projection, polygons)"))
+    let mut p = project(problem)?;
+    let cs = constraints(&mut p)?;
+    let space = p.timings.time("polygons", || MobilitySpace::build(&cs)).map_err(space_error)?;
+    let polygons = space
+        .polygons
+        .iter()
+        .map(|poly| PolygonJson {
+            vertices: poly.vertices.clone(),
+            edges: poly
+                .edges
+                .iter()
+                .map(|t| {
+                    let (joint, limit) = edge_name(&cs, *t);
+                    EdgeJson { joint, limit }
+                })
+                .collect(),
+            unbounded: poly.unbounded,
+        })
+        .collect();
+    // Ruled-surface geometry (§3.3) of every row that bounds some polygon
+    // and has alpha != 0 somewhere: gamma and its derivatives along s.
+    let mut used = vec![false; cs.m()];
+    for poly in &space.polygons {
+        for t in &poly.edges {
+            if let EdgeTag::Row { row, .. } = t {
+                used[*row] = true;
+            }
+        }
+    }
+    let surfaces = (0..cs.m())
+        .filter(|&r| used[r])
+        .filter_map(|r| {
+            let g = gamma_series(&cs, r);
+            g.iter().any(|v| v[0].is_finite()).then(|| SurfaceJson {
+                joint: cs.tags[r].joint,
+                limit: cs.tags[r].limit_name(Side::Upper).trim_end_matches("_max").to_string(),
+                gamma: g.iter().map(|v| finite_or_none(v[0])).collect(),
+                gamma_d: g.iter().map(|v| finite_or_none(v[1])).collect(),
+                gamma_dd: g.iter().map(|v| finite_or_none(v[2])).collect(),
+            })
+        })
+        .collect();
+    let mesh = want_mesh.then(|| {
+        let m = ruled_mesh(&space, 2);
+        Mesh { vertices: m.vertices, triangles: m.triangles }
+    });
+    let json = SpaceJson {
+        s: space.s.clone(),
+        x_max: space.x_max.iter().map(|&x| finite_or_none(x)).collect(),
+        polygons,
+        surfaces,
+    };
+    Ok((json, mesh))
 }
 
 /// `pathdyn check`: a given motion against the mobility space.

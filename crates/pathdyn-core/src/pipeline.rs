@@ -11,7 +11,11 @@ use crate::ik::{self, Derivatives, IkError, Task};
 use crate::path::{CartesianPath, CartesianSamples, JointPath, JointSamples, PathError};
 use crate::projection::{coefficients, Coefficients};
 use crate::robot::builtin::VerticalArm;
+use crate::robot::kinematics::tip_jacobian;
 use crate::robot::Chain;
+use crate::space::rows::{acceleration_rows, tool_speed_row, torque_rows, velocity_rows, Friction, RowError};
+use crate::space::ConstraintSet;
+use nalgebra::{DVector, Matrix6xX, Vector3};
 use std::time::Instant;
 
 /// The path a problem prescribes.
@@ -104,4 +108,94 @@ pub fn project(
     let (joints, cart) = timings.time("joint_path", || joint_path(chain, path, points))?;
     let coeffs = timings.time("coefficients", || coefficients(chain, joints));
     Ok((coeffs, cart))
+}
+
+/// The limits of a problem, per joint, in SI units; `None` where not given.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct LimitSpec {
+    /// Lower and upper driving torque per joint.
+    pub torque: Option<(Vec<f64>, Vec<f64>)>,
+    /// |qd_j| bound per joint.
+    pub velocity: Option<Vec<f64>>,
+    /// |qdd_j| bound per joint.
+    pub acceleration: Option<Vec<f64>>,
+    /// |d r_tip / dt| bound, m/s (Cartesian paths only).
+    pub tool_speed: Option<f64>,
+    /// Coulomb friction per joint, added to the torque rows.
+    pub coulomb: Option<Vec<f64>>,
+    /// Viscous damping per joint (inner approximation, see
+    /// [`crate::space::rows::torque_rows`]).
+    pub viscous: Option<Vec<f64>>,
+}
+
+/// Chords of the viscous-friction approximation: its error is at most
+/// `|d q'| sd_max / (4 K)` (see [`crate::space::rows::torque_rows`]); 16
+/// chords keep it under 1.6 % of the viscous torque at the top speed.
+pub const VISCOUS_CHORDS: usize = 16;
+
+/// The constraint rows of all limits on the grid of the coefficients.
+pub fn constraint_set(
+    chain: &Chain,
+    coeffs: &Coefficients,
+    cartesian: Option<&CartesianSamples>,
+    limits: &LimitSpec,
+) -> Result<ConstraintSet, RowError> {
+    let n = coeffs.dof();
+    let mut cs = ConstraintSet::new(coeffs.s().to_vec());
+    let j = &coeffs.joints;
+    if let Some((lo, hi)) = &limits.torque {
+        let zeros = vec![0.0; n];
+        let coulomb = limits.coulomb.as_deref().unwrap_or(&zeros);
+        let viscous = limits.viscous.as_deref().unwrap_or(&zeros);
+        let with_friction = limits.coulomb.is_some() || limits.viscous.is_some();
+        // The viscous approximation is fitted on [0, X] with X the largest
+        // sd^2 the speed limits allow anywhere (or a generous 100 where none).
+        let x_range = limits
+            .velocity
+            .as_ref()
+            .map(|v| {
+                (0..coeffs.points())
+                    .map(|i| (0..n).map(|k| (v[k] / j.dq.row(i)[k].abs()).powi(2)).fold(f64::INFINITY, f64::min))
+                    .fold(0.0, f64::max)
+            })
+            .filter(|x| x.is_finite() && *x > 0.0)
+            .unwrap_or(100.0);
+        let friction = Friction { coulomb, viscous, chords: VISCOUS_CHORDS, x_range };
+        torque_rows(
+            &mut cs,
+            &coeffs.a,
+            &coeffs.b,
+            &coeffs.c,
+            lo,
+            hi,
+            with_friction.then_some(&j.dq),
+            with_friction.then_some(&friction),
+        )?;
+    }
+    if let Some(v) = &limits.velocity {
+        let vmin: Vec<f64> = v.iter().map(|v| -v).collect();
+        velocity_rows(&mut cs, &j.dq, &vmin, v)?;
+    }
+    if let Some(acc) = &limits.acceleration {
+        let amin: Vec<f64> = acc.iter().map(|v| -v).collect();
+        acceleration_rows(&mut cs, &j.dq, &j.ddq, &amin, acc)?;
+    }
+    if let Some(v) = limits.tool_speed {
+        // |r'(s)|: 1 on a Cartesian path by arc length (from the samples, so
+        // that any parameterisation works); |J_v q'| on a joint path.
+        let norms: Vec<f64> = match cartesian {
+            Some(cart) => cart.dr.rows().map(|d| Vector3::from_row_slice(d).norm()).collect(),
+            None => {
+                let mut jac = Matrix6xX::zeros(n);
+                (0..coeffs.points())
+                    .map(|i| {
+                        tip_jacobian(chain, j.q.row(i), &mut jac);
+                        (jac.fixed_rows::<3>(0) * DVector::from_row_slice(j.dq.row(i))).norm()
+                    })
+                    .collect()
+            }
+        };
+        tool_speed_row(&mut cs, &norms, v)?;
+    }
+    Ok(cs)
 }
