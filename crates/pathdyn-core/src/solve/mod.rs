@@ -11,6 +11,7 @@
 //! rows of point i must hold at `(u_i, x_i)` for `i < N-1`, and at the last
 //! point with `(u_{N-2}, x_{N-1})`.
 
+pub mod extremals;
 pub mod profile;
 
 pub use profile::{Infeasible, Profile, SwitchKind, SwitchPoint};

@@ -1,0 +1,1048 @@
+//! The time-optimal profile by extremals in the `(s, x = sd^2)` plane: the
+//! seed's §5.2 construction (after Bobrow et al. 1985, Pfeiffer & Johanni
+//! 1987, Slotine & Yang 1989) on a [`ConstraintSet`], under the discretisation
+//! fixed in [`crate::solve`].
+//!
+//! # Discrete reading
+//!
+//! With `d_i = s_{i+1} - s_i` and `u_i = (x_{i+1} - x_i) / d_i`, the rows of
+//! point `i` must hold at `(u_i, x_i)` (at the last point with
+//! `(u_{N-2}, x_{N-1})`). At a point and a given `x` the rows leave an interval
+//! `[u_min(x), u_max(x)]` of `u` (the polygon's horizontal cut); `u_min` is the
+//! convex, `u_max` the concave piecewise-linear envelope of the rows' lines.
+//!
+//! - A *max-extremal* (forward) step is explicit:
+//!   `x_{i+1} = x_i + d_i u_max_i(x_i)`, lowered to the maximum velocity curve
+//!   (MVC) where it would pass it and where `u_min_i(x_i)` still allows that
+//!   (a boundary arc along the MVC).
+//! - A *min-extremal* (backward) step is implicit, eq. (23): the largest `x_i`
+//!   with `((x_{i+1} - x_i) / d_i, x_i)` inside the rows of point `i`. Each row
+//!   is linear in the one unknown `x_i`, so the set is an intersection of
+//!   half-lines, computed exactly in one pass over the rows; at its top the
+//!   row of `u_min` is active, whichever line of the envelope that is (the
+//!   active line may change inside the step: nothing iterates, nothing
+//!   chatters).
+//!
+//! # Construction
+//!
+//! 1. The MVC `x_L(i)`: the largest `x` with a non-empty interval, an exact
+//!    2-variable LP per point (Newton's method on the concave piecewise-linear
+//!    `u_max - u_min`, which ends on the exact vertex in a few steps).
+//! 2. The min-extremal from `(s_end, end_speed^2)` backward until it reaches
+//!    the MVC.
+//! 3. The max-extremal from `(0, start_speed^2)` forward. Where it meets the
+//!    backward curve from the end, the profile follows that curve. Where it
+//!    would leave the admissible region (even `u_min` would carry it over the
+//!    MVC), the MVC ahead is searched for the next point at which the MVC is
+//!    no longer a sink (§5.2: the switching point); from there a min-extremal
+//!    runs backward until it meets the profile built so far, and a new
+//!    max-extremal runs forward.
+//! 4. The profile is the pointwise minimum of these curves and the MVC. A final
+//!    check (and, where a junction of two curves is off by more than rounding,
+//!    a documented repair that only lowers x) makes every grid point satisfy
+//!    its rows under the discrete reading.
+//!
+//! A point of the MVC is a *sink* when even `u_min` at the MVC carries the
+//! motion above the MVC at the next point; otherwise it is admissible (the MVC
+//! itself can be followed: a boundary arc) or a *source* (the max-extremal
+//! falls below it). The switching point is the first non-sink point after
+//! the forward curve is stopped. Its kind is zero-inertia where a row that
+//! bounds the MVC there has its `alpha` change sign (or vanish) (the seed's
+//! `A_i = 0` saddle points), discontinuity where the MVC or its slope jumps,
+//! tangent otherwise.
+//!
+//! Every step costs one pass over the rows of a point: the solve is linear in
+//! N (the switching point search only moves forward).
+
+use crate::solve::profile::{Infeasible, Profile, SwitchKind, SwitchPoint};
+use crate::space::constraints::{ConstraintSet, Side};
+
+/// Relative gap below which a curve's point counts as lying on the MVC. The
+/// exact backward step and the MVC's Newton solve both end on the same vertex
+/// up to a few ulps; a curve closer to the MVC than this is at it for every
+/// purpose (the difference changes a duration by ~1e-12 relative).
+pub const ON_MVC_REL: f64 = 1e-12;
+
+/// Slack for two bounds on `x` that meet at one polygon vertex: a step landing
+/// exactly on a corner gives a lower and an upper bound from two different rows
+/// that are equal in exact arithmetic but can cross by rounding. Relative to
+/// the size of `x`; far below any physical effect.
+pub const VERTEX_SLACK_REL: f64 = 1e-12;
+
+/// A grid point whose rows are violated by more than this (relative to the
+/// row's scale, see [`row_excess`]) after the curves are assembled is
+/// repaired by lowering `x`. Rounding alone gives ~1e-16 N (u is a difference
+/// quotient of x); the discrete construction is exact otherwise, so only a
+/// junction of two curves in the non-monotone neighbourhood of a
+/// zero-inertia point (where `1 + d du/dx < 0`) can exceed it.
+pub const REPAIR_REL: f64 = 1e-12;
+
+/// A row counts as active at a grid point when its value is within this
+/// (relative to the row's scale) of a bound. Rounding of the difference
+/// quotient `u` is ~1e-16 N relative; 1e-9 is the check tolerance of the
+/// result and far above that for any N up to 10^6.
+pub const ACTIVE_REL: f64 = 1e-9;
+
+/// A switching point is a discontinuity when the MVC's discrete slope changes
+/// across it by more than this fraction of the sum of the two slopes' sizes.
+/// On a smooth MVC the change is O(d) of the slope; a jump or a kink gives a
+/// change of the slopes' own size (a ratio of order 1).
+pub const KINK_RATIO: f64 = 0.5;
+
+/// ... and by more than this fraction of the width of accelerations
+/// `|u_min| + |u_max|` at the vertex: a smooth MVC near its extremum changes
+/// slope by O(d x'') while a kink changes it by O(1) in u's units.
+pub const KINK_U_FRACTION: f64 = 0.05;
+
+/// Which side of the polygons an extremal runs on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExtremalKind {
+    /// Maximum acceleration `u_max(x)`, integrated forward.
+    Max,
+    /// Minimum acceleration `u_min(x)`, integrated backward (eq. 23).
+    Min,
+}
+
+/// One integrated curve of the field of extremals (the seed's Fig. 11), as a
+/// polyline in increasing s. It includes its parts above the final profile.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Extremal {
+    /// Max- or min-extremal.
+    pub kind: ExtremalKind,
+    /// Path coordinate of the vertices.
+    pub s: Vec<f64>,
+    /// `x = sd^2` at the vertices.
+    pub x: Vec<f64>,
+}
+
+/// The result of [`solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ExtremalSolution {
+    /// The time-optimal profile on the constraint set's grid.
+    pub profile: Profile,
+    /// The maximum velocity curve squared, `x_L(i)` (may be infinite where no
+    /// row bounds the speed).
+    pub mvc_x: Vec<f64>,
+    /// Switching points, in increasing s.
+    pub switch_points: Vec<SwitchPoint>,
+    /// All integrated curves (the field of extremals).
+    pub extremals: Vec<Extremal>,
+    /// Per grid point the row (index into `tags`, side) that is active at
+    /// `(u_i, x_i)`, if any; `None` where the point is a junction of two curves,
+    /// on the MVC with slack in u, or at `x = 0`.
+    pub active: Vec<Option<(usize, Side)>>,
+}
+
+/// No row index.
+const NONE: usize = usize::MAX;
+
+/// The interval of u at one point and x, with the rows that give its ends.
+#[derive(Clone, Copy, Debug)]
+struct Cut {
+    umin: f64,
+    umax: f64,
+    /// Row of `umin` (NONE if no row bounds u from below).
+    kmin: usize,
+    /// Row of `umax`.
+    kmax: usize,
+}
+
+/// Precomputed data of a solve.
+struct Work<'a> {
+    cs: &'a ConstraintSet,
+    m: usize,
+    n: usize,
+    /// `1 / alpha` per row entry, 0 where alpha is 0 (a row in x only).
+    inva: Vec<f64>,
+    /// Smallest admissible x per point (0 unless the rows forbid slow motion).
+    xlo: Vec<f64>,
+    /// The MVC, largest admissible x per point.
+    xl: Vec<f64>,
+}
+
+/// Side of the row that gives the lower end of the u interval.
+fn lower_side(inva: f64) -> Side {
+    if inva > 0.0 {
+        Side::Lower
+    } else {
+        Side::Upper
+    }
+}
+
+/// Side of the row that gives the upper end of the u interval.
+fn upper_side(inva: f64) -> Side {
+    if inva > 0.0 {
+        Side::Upper
+    } else {
+        Side::Lower
+    }
+}
+
+/// How far row `k` of point `i` is outside its bounds at `(u, x)`, relative to
+/// the row's scale `max(|alpha u|, |beta x|, |gamma|, |bound|)` (0 inside).
+/// Returns the excess and the violated side.
+pub fn row_excess(cs: &ConstraintSet, i: usize, k: usize, u: f64, x: f64) -> (f64, Side) {
+    let o = i * cs.m() + k;
+    let (a, b, g) = (cs.alpha[o] * u, cs.beta[o] * x, cs.gamma[o]);
+    let v = a + b + g;
+    let scale = a.abs().max(b.abs()).max(g.abs());
+    let rel = |e: f64, bound: f64| {
+        let sc = scale.max(if bound.is_finite() { bound.abs() } else { 0.0 });
+        if e <= 0.0 {
+            0.0
+        } else if sc > 0.0 {
+            e / sc
+        } else {
+            f64::INFINITY
+        }
+    };
+    let up = rel(v - cs.hi[o], cs.hi[o]);
+    let dn = rel(cs.lo[o] - v, cs.lo[o]);
+    if up >= dn {
+        (up, Side::Upper)
+    } else {
+        (dn, Side::Lower)
+    }
+}
+
+/// Relative slack of row `k` at `(u, x)` to its nearer bound (0 when on it).
+fn row_slack(cs: &ConstraintSet, i: usize, k: usize, u: f64, x: f64) -> (f64, Side) {
+    let o = i * cs.m() + k;
+    let (a, b, g) = (cs.alpha[o] * u, cs.beta[o] * x, cs.gamma[o]);
+    let v = a + b + g;
+    let scale = a.abs().max(b.abs()).max(g.abs());
+    let rel = |e: f64, bound: f64| {
+        if !bound.is_finite() {
+            return f64::INFINITY;
+        }
+        let sc = scale.max(bound.abs());
+        if sc > 0.0 {
+            e.max(0.0) / sc
+        } else {
+            0.0
+        }
+    };
+    let up = rel(cs.hi[o] - v, cs.hi[o]);
+    let dn = rel(v - cs.lo[o], cs.lo[o]);
+    if up <= dn {
+        (up, Side::Upper)
+    } else {
+        (dn, Side::Lower)
+    }
+}
+
+fn fail(cs: &ConstraintSet, i: usize, row: Option<(usize, Side)>, reason: String) -> Infeasible {
+    let (joint, limit) = match row {
+        Some((k, side)) if k < cs.m() => (cs.tags[k].joint, cs.tags[k].limit_name(side)),
+        _ => (None, String::from("x_min")),
+    };
+    let s = cs.s.get(i).copied().unwrap_or(f64::NAN);
+    Infeasible { s, index: i, joint, limit, reason }
+}
+
+fn bad_input(reason: String) -> Infeasible {
+    Infeasible { s: f64::NAN, index: 0, joint: None, limit: String::from("input"), reason }
+}
+
+impl<'a> Work<'a> {
+    fn new(cs: &'a ConstraintSet) -> Result<Self, Infeasible> {
+        let n = cs.points();
+        let m = cs.m();
+        if n < 2 {
+            return Err(bad_input(format!("the grid needs at least 2 points, has {n}")));
+        }
+        let len = n * m;
+        if [&cs.alpha, &cs.beta, &cs.gamma, &cs.lo, &cs.hi].iter().any(|v| v.len() != len) {
+            return Err(bad_input(format!("row arrays must have N*m = {len} entries")));
+        }
+        for i in 0..n {
+            if !cs.s[i].is_finite() || (i > 0 && cs.s[i] <= cs.s[i - 1]) {
+                return Err(bad_input(format!("grid not finite and strictly increasing at index {i}")));
+            }
+        }
+        for o in 0..len {
+            let ok = cs.alpha[o].is_finite()
+                && cs.beta[o].is_finite()
+                && cs.gamma[o].is_finite()
+                && !cs.lo[o].is_nan()
+                && !cs.hi[o].is_nan()
+                && cs.lo[o] < f64::INFINITY
+                && cs.hi[o] > f64::NEG_INFINITY;
+            if !ok {
+                let (i, k) = (o / m, o % m);
+                return Err(fail(cs, i, Some((k, Side::Upper)), "row coefficients must be finite".into()));
+            }
+            if cs.lo[o] > cs.hi[o] {
+                let (i, k) = (o / m, o % m);
+                return Err(fail(cs, i, Some((k, Side::Lower)), "row has lower bound above upper bound".into()));
+            }
+        }
+        let inva = cs.alpha.iter().map(|&a| if a == 0.0 { 0.0 } else { 1.0 / a }).collect();
+        let mut w = Work { cs, m, n, inva, xlo: vec![0.0; n], xl: vec![0.0; n] };
+        for i in 0..n {
+            let (lo, hi) = w.mvc_point(i)?;
+            w.xlo[i] = lo;
+            w.xl[i] = hi;
+        }
+        Ok(w)
+    }
+
+    /// The u interval at point i and x: one pass over the rows.
+    #[inline]
+    fn cut(&self, i: usize, x: f64) -> Cut {
+        let o = i * self.m;
+        let r = &self.inva[o..o + self.m];
+        let b = &self.cs.beta[o..o + self.m];
+        let g = &self.cs.gamma[o..o + self.m];
+        let lo = &self.cs.lo[o..o + self.m];
+        let hi = &self.cs.hi[o..o + self.m];
+        let mut c = Cut { umin: f64::NEG_INFINITY, umax: f64::INFINITY, kmin: NONE, kmax: NONE };
+        for k in 0..self.m {
+            let rk = r[k];
+            if rk == 0.0 {
+                continue;
+            }
+            let t = b[k] * x + g[k];
+            let l = (lo[k] - t) * rk;
+            let h = (hi[k] - t) * rk;
+            let (a1, a2) = if rk > 0.0 { (l, h) } else { (h, l) };
+            if a1 > c.umin {
+                c.umin = a1;
+                c.kmin = k;
+            }
+            if a2 < c.umax {
+                c.umax = a2;
+                c.kmax = k;
+            }
+        }
+        c
+    }
+
+    /// Slope d(bound)/dx of row k's u bound at point i.
+    fn slope(&self, i: usize, k: usize) -> f64 {
+        let o = i * self.m + k;
+        -self.cs.beta[o] * self.inva[o]
+    }
+
+    /// `[x_lo, x_L]` at point i: the admissible x (a non-empty u interval).
+    /// Rows in x only give a band directly; for the others
+    /// `f(x) = u_max(x) - u_min(x)` is concave piecewise linear and Newton's
+    /// method from outside its root lands on the exact vertex (every line of
+    /// a concave PL function lies above it, so each step stays outside the
+    /// admissible set and picks a new line).
+    fn mvc_point(&self, i: usize) -> Result<(f64, f64), Infeasible> {
+        let cs = self.cs;
+        let o = i * self.m;
+        let mut xa = 0.0f64;
+        let mut xb = f64::INFINITY;
+        let (mut ka, mut kb) = (NONE, NONE);
+        let mut side_a = Side::Lower;
+        // Asymptotic lines of u_max (least slope, then least intercept) and u_min.
+        let (mut su, mut pu, mut sl, mut pl) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        for k in 0..self.m {
+            let (b, g, lo, hi) = (cs.beta[o + k], cs.gamma[o + k], cs.lo[o + k], cs.hi[o + k]);
+            let r = self.inva[o + k];
+            if r == 0.0 {
+                if b == 0.0 {
+                    if g < lo || g > hi {
+                        let side = if g < lo { Side::Lower } else { Side::Upper };
+                        return Err(fail(cs, i, Some((k, side)), "a row that does not depend on u or x is violated".into()));
+                    }
+                    continue;
+                }
+                let (l, h, ls, hs) = if b > 0.0 {
+                    ((lo - g) / b, (hi - g) / b, Side::Lower, Side::Upper)
+                } else {
+                    ((hi - g) / b, (lo - g) / b, Side::Upper, Side::Lower)
+                };
+                if l > xa {
+                    xa = l;
+                    ka = k;
+                    side_a = ls;
+                }
+                if h < xb {
+                    xb = h;
+                    kb = k;
+                    let _ = hs;
+                }
+                continue;
+            }
+            let q = -b * r;
+            let l = (lo - g) * r;
+            let h = (hi - g) * r;
+            let (pl_k, pu_k) = if r > 0.0 { (l, h) } else { (h, l) };
+            if pu_k.is_finite() && (q < su || (q == su && pu_k < pu)) {
+                su = q;
+                pu = pu_k;
+            }
+            if pl_k.is_finite() && (q > sl || (q == sl && pl_k > pl)) {
+                sl = q;
+                pl = pl_k;
+            }
+        }
+        let xb_side = |k: usize| -> Side {
+            let o = i * self.m + k;
+            if cs.beta[o] > 0.0 {
+                Side::Upper
+            } else {
+                Side::Lower
+            }
+        };
+        if xa > xb {
+            let row = if kb != NONE { Some((kb, xb_side(kb))) } else { Some((ka, side_a)) };
+            return Err(fail(cs, i, row, "no speed x >= 0 satisfies the speed rows".into()));
+        }
+        let f = |x: f64| {
+            let c = self.cut(i, x);
+            (c.umax - c.umin, c)
+        };
+        let empty = |x: f64| -> Infeasible {
+            let c = self.cut(i, x);
+            let row = self.closing_of(i, x, &c);
+            fail(cs, i, row, format!("no acceleration satisfies all limits at any speed (checked from sd^2 = {x:.6e})"))
+        };
+        // Upper end.
+        let mut x = xb;
+        if !x.is_finite() {
+            if !(su.is_finite() && sl.is_finite()) {
+                // u is unbounded on one side: any x in the band.
+                return Ok((xa, xb));
+            }
+            let sigma = su - sl;
+            let d0 = pu - pl;
+            if sigma > 0.0 || (sigma == 0.0 && d0 >= 0.0) {
+                // f is non-decreasing and ends >= 0: the speed is unlimited.
+                let (fa, _) = f(xa);
+                let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, f64::INFINITY, true).ok_or_else(|| empty(xa))? };
+                return Ok((lo, f64::INFINITY));
+            }
+            if sigma >= 0.0 {
+                return Err(empty(xa));
+            }
+            x = d0 / -sigma;
+            if x < xa {
+                return Err(empty(xa));
+            }
+        }
+        let hi = self.newton(i, x, xa, false).ok_or_else(|| empty(xa))?;
+        let (fa, _) = f(xa);
+        let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, hi, true).ok_or_else(|| empty(xa))? };
+        Ok((lo, hi))
+    }
+
+    /// Newton on `f = u_max - u_min` at point i from `x` towards `stop`
+    /// (leftwards if `rising` is false): the first x with `f >= 0`, or None
+    /// if there is none before `stop`.
+    fn newton(&self, i: usize, mut x: f64, stop: f64, rising: bool) -> Option<f64> {
+        // A concave PL function with p lines has at most p vertices; each step
+        // passes at least one of them.
+        let max_iter = 2 * self.m + 8;
+        for _ in 0..max_iter {
+            let c = self.cut(i, x);
+            let fx = c.umax - c.umin;
+            if fx >= 0.0 {
+                return Some(x);
+            }
+            if c.kmin == NONE || c.kmax == NONE {
+                return Some(x);
+            }
+            let sigma = self.slope(i, c.kmax) - self.slope(i, c.kmin);
+            if (rising && sigma <= 0.0) || (!rising && sigma >= 0.0) {
+                return None;
+            }
+            let mut x1 = x - fx / sigma;
+            // Rounding can leave f a few ulps below 0 at the exact vertex:
+            // step on by a few ulps (the vertex is then within ON_MVC_REL).
+            let ulp = 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
+            if !rising && x1 >= x {
+                x1 = x - ulp;
+            }
+            if rising && x1 <= x {
+                x1 = x + ulp;
+            }
+            if (!rising && x1 < stop) || (rising && x1 > stop) {
+                // The line through the active pieces lies above f: no root in range.
+                let cs = self.cut(i, stop);
+                return if cs.umax - cs.umin >= 0.0 { Some(stop) } else { None };
+            }
+            x = x1;
+        }
+        Some(x)
+    }
+
+    /// The row that closes the way at point i and x for the interval `c`:
+    /// an x-only row violated at x, else the one of the two rows at the ends
+    /// of the (empty) interval that the state pushes harder (larger
+    /// `|beta x + gamma|`).
+    fn closing_of(&self, i: usize, x: f64, c: &Cut) -> Option<(usize, Side)> {
+        let cs = self.cs;
+        let o = i * self.m;
+        for k in 0..self.m {
+            if self.inva[o + k] == 0.0 {
+                let v = cs.beta[o + k] * x + cs.gamma[o + k];
+                if v > cs.hi[o + k] {
+                    return Some((k, Side::Upper));
+                }
+                if v < cs.lo[o + k] {
+                    return Some((k, Side::Lower));
+                }
+            }
+        }
+        let push = |k: usize| (cs.beta[o + k] * x + cs.gamma[o + k]).abs();
+        match (c.kmin, c.kmax) {
+            (NONE, NONE) => None,
+            (k, NONE) => Some((k, lower_side(self.inva[o + k]))),
+            (NONE, k) => Some((k, upper_side(self.inva[o + k]))),
+            (a, b) => {
+                if push(b) >= push(a) {
+                    Some((b, upper_side(self.inva[o + b])))
+                } else {
+                    Some((a, lower_side(self.inva[o + a])))
+                }
+            }
+        }
+    }
+
+    /// The set of `x_i` from which the step to `x_{i+1} = y` satisfies the
+    /// rows of point i at `((y - x_i) / d_i, x_i)`, and, for the last interval,
+    /// the rows of point N-1 at `((y - x_i) / d_i, y)`: an interval, exact,
+    /// one pass (each row is linear in x_i). Also bounded by `[x_lo, x_L]` of
+    /// point i. Returns `(lo, hi)`, possibly empty (`lo > hi`), and the rows
+    /// giving the two ends.
+    fn step_set(&self, i: usize, y: f64) -> (f64, f64, (usize, Side), (usize, Side)) {
+        let cs = self.cs;
+        let d = cs.s[i + 1] - cs.s[i];
+        let invd = 1.0 / d;
+        let mut xa = self.xlo[i];
+        let mut xb = self.xl[i];
+        let (mut ra, mut rb) = ((NONE, Side::Lower), (NONE, Side::Upper));
+        let mut apply = |c1: f64, c0: f64, lo: f64, hi: f64, k: usize| {
+            // lo <= c1 x + c0 <= hi
+            if c1 > 0.0 {
+                let ic = 1.0 / c1;
+                let (l, h) = ((lo - c0) * ic, (hi - c0) * ic);
+                if l > xa {
+                    xa = l;
+                    ra = (k, Side::Lower);
+                }
+                if h < xb {
+                    xb = h;
+                    rb = (k, Side::Upper);
+                }
+            } else if c1 < 0.0 {
+                let ic = 1.0 / c1;
+                let (l, h) = ((hi - c0) * ic, (lo - c0) * ic);
+                if l > xa {
+                    xa = l;
+                    ra = (k, Side::Upper);
+                }
+                if h < xb {
+                    xb = h;
+                    rb = (k, Side::Lower);
+                }
+            } else if c0 < lo || c0 > hi {
+                xa = f64::INFINITY;
+                ra = (k, if c0 < lo { Side::Lower } else { Side::Upper });
+            }
+        };
+        let o = i * self.m;
+        for k in 0..self.m {
+            let a = cs.alpha[o + k];
+            let c1 = cs.beta[o + k] - a * invd;
+            let c0 = a * y * invd + cs.gamma[o + k];
+            apply(c1, c0, cs.lo[o + k], cs.hi[o + k], k);
+        }
+        if i + 2 == self.n {
+            let o = (i + 1) * self.m;
+            for k in 0..self.m {
+                let a = cs.alpha[o + k];
+                let c1 = -a * invd;
+                let c0 = a * y * invd + cs.beta[o + k] * y + cs.gamma[o + k];
+                apply(c1, c0, cs.lo[o + k], cs.hi[o + k], k);
+            }
+        }
+        (xa, xb, ra, rb)
+    }
+
+    /// The min-extremal step backward from `x_{i+1} = y` (eq. 23): the largest
+    /// admissible `x_i`, or None (with the closing row) if no `x_i` reaches y.
+    fn back_step(&self, i: usize, y: f64) -> Result<f64, (usize, Side)> {
+        let (xa, xb, ra, _) = self.step_set(i, y);
+        if xa <= xb {
+            Ok(xb)
+        } else if xa - xb <= VERTEX_SLACK_REL * xb.abs().max(y.abs()) {
+            Ok(xb.max(0.0))
+        } else {
+            Err(ra)
+        }
+    }
+
+    /// Whether the MVC at point k is a sink: even `u_min` at the MVC carries
+    /// the motion above the MVC at k+1.
+    fn sink(&self, k: usize) -> bool {
+        let d = self.cs.s[k + 1] - self.cs.s[k];
+        let c = self.cut(k, self.xl[k]);
+        self.xl[k] + d * c.umin > self.xl[k + 1]
+    }
+
+    /// The kind of the switching point at grid index k (see the module docs).
+    fn classify(&self, k: usize) -> SwitchKind {
+        let cs = self.cs;
+        let n = self.n;
+        let m = self.m;
+        let xk = self.xl[k];
+        let c = self.cut(k, xk);
+        // Rows bounding the MVC at k: the rows at the ends of the cut and
+        // the rows in x only that are tight there.
+        let mut bounding = [NONE; 2];
+        bounding[0] = c.kmin;
+        bounding[1] = c.kmax;
+        let a = |i: usize, r: usize| cs.alpha[i * m + r];
+        let changes = |r: usize| {
+            let lo = k.saturating_sub(1);
+            let hi = (k + 1).min(n - 1);
+            let mut any_nonzero = false;
+            let mut sign = 0.0f64;
+            let mut zero = false;
+            for i in lo..=hi {
+                let v = a(i, r);
+                if v == 0.0 {
+                    zero = true;
+                    continue;
+                }
+                any_nonzero = true;
+                if sign != 0.0 && v.signum() != sign {
+                    return true;
+                }
+                sign = v.signum();
+            }
+            zero && any_nonzero
+        };
+        for &r in bounding.iter().filter(|&&r| r != NONE) {
+            if changes(r) {
+                return SwitchKind::ZeroInertia;
+            }
+        }
+        let o = k * m;
+        for r in 0..m {
+            if self.inva[o + r] == 0.0 {
+                let (sl, _) = row_slack(cs, k, r, 0.0, xk);
+                if sl <= ACTIVE_REL && changes(r) {
+                    return SwitchKind::ZeroInertia;
+                }
+            }
+        }
+        if k >= 1 && k + 1 < n && xk.is_finite() {
+            let s1 = (xk - self.xl[k - 1]) / (cs.s[k] - cs.s[k - 1]);
+            let s2 = (self.xl[k + 1] - xk) / (cs.s[k + 1] - cs.s[k]);
+            if s1.is_finite() && s2.is_finite() {
+                let jump = (s2 - s1).abs();
+                let uw = [c.umin, c.umax].iter().filter(|v| v.is_finite()).map(|v| v.abs()).sum::<f64>();
+                if jump > KINK_RATIO * (s1.abs() + s2.abs()) && jump > KINK_U_FRACTION * uw {
+                    return SwitchKind::Discontinuity;
+                }
+            }
+        }
+        SwitchKind::Tangent
+    }
+}
+
+fn row_name(cs: &ConstraintSet, r: Option<(usize, Side)>) -> String {
+    match r {
+        Some((k, side)) if k < cs.m() => {
+            let t = &cs.tags[k];
+            match t.joint {
+                Some(j) => format!("{} of joint {j}", t.limit_name(side)),
+                None => t.limit_name(side),
+            }
+        }
+        _ => String::from("x >= 0"),
+    }
+}
+
+/// The time-optimal profile on `cs` from path speed `start_speed` at `s_0` to
+/// `end_speed` at `s_end`, by extremals (see the module docs); `Infeasible`
+/// names where and which row closes the way (also for malformed input, with
+/// `limit = "input"`).
+pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<ExtremalSolution, Infeasible> {
+    if !(start_speed.is_finite() && start_speed >= 0.0 && end_speed.is_finite() && end_speed >= 0.0) {
+        return Err(bad_input(format!(
+            "start and end speed must be finite and >= 0 (got {start_speed}, {end_speed})"
+        )));
+    }
+    let w = Work::new(cs)?;
+    let n = w.n;
+    let s = &cs.s;
+    let x0 = start_speed * start_speed;
+    let x1 = end_speed * end_speed;
+    for (i, xv, what) in [(0, x0, "start"), (n - 1, x1, "end")] {
+        if xv > w.xl[i] || xv < w.xlo[i] {
+            let c = w.cut(i, xv);
+            let row = w.closing_of(i, xv, &c);
+            let bound = if xv > w.xl[i] { w.xl[i] } else { w.xlo[i] };
+            return Err(fail(
+                cs,
+                i,
+                row,
+                format!(
+                    "the {what} speed {:.6} is outside the admissible range (sd^2 = {xv:.6e} vs bound {bound:.6e}, {})",
+                    xv.sqrt(),
+                    row_name(cs, row)
+                ),
+            ));
+        }
+    }
+    let mut x = w.xl.clone();
+    let mut extremals: Vec<Extremal> = Vec::new();
+    let mut switch_points: Vec<SwitchPoint> = Vec::new();
+
+    // 2. Min-extremal from the end, backward until it reaches the MVC.
+    x[n - 1] = x1;
+    let mut bend_from = 0usize;
+    let mut end_curve = Extremal { kind: ExtremalKind::Min, s: vec![s[n - 1]], x: vec![x1] };
+    {
+        let mut k = n - 1;
+        while k > 0 {
+            let i = k - 1;
+            match w.back_step(i, x[k]) {
+                Err(row) => {
+                    if k == n - 1 {
+                        return Err(fail(
+                            cs,
+                            n - 1,
+                            Some(row),
+                            format!("the end speed cannot be reached in the last step ({})", row_name(cs, Some(row))),
+                        ));
+                    }
+                    bend_from = k;
+                    break;
+                }
+                Ok(xi) => {
+                    x[i] = xi;
+                    end_curve.s.push(s[i]);
+                    end_curve.x.push(xi);
+                    if xi >= w.xl[i] * (1.0 - ON_MVC_REL) {
+                        bend_from = i;
+                        break;
+                    }
+                }
+            }
+            k -= 1;
+        }
+    }
+    end_curve.s.reverse();
+    end_curve.x.reverse();
+    extremals.push(end_curve);
+
+    // 3. Max-extremals forward, switching points, min-extremals backward.
+    if bend_from == 0 && x0 > x[0] * (1.0 + ON_MVC_REL) {
+        return Err(fail(
+            cs,
+            0,
+            None,
+            format!(
+                "the start speed {:.6} is too high to brake to the end speed in time (at most {:.6})",
+                start_speed,
+                x[0].sqrt()
+            ),
+        ));
+    }
+    x[0] = x0;
+    let mut i0 = 0usize;
+    'outer: loop {
+        let mut cur = Extremal { kind: ExtremalKind::Max, s: vec![s[i0]], x: vec![x[i0]] };
+        let mut j = i0;
+        let blocked;
+        loop {
+            let xj = x[j];
+            let c = w.cut(j, xj);
+            let d = s[j + 1] - s[j];
+            let mut xn = xj + d * c.umax;
+            if j + 1 >= bend_from && xn >= x[j + 1] {
+                cur.s.push(s[j + 1]);
+                cur.x.push(xn.min(w.xl[j + 1]));
+                extremals.push(cur);
+                break 'outer;
+            }
+            if xn > w.xl[j + 1] {
+                if xj + d * c.umin > w.xl[j + 1] {
+                    blocked = j;
+                    break;
+                }
+                xn = w.xl[j + 1];
+            }
+            if !xn.is_finite() {
+                return Err(fail(
+                    cs,
+                    j + 1,
+                    None,
+                    "no row bounds the acceleration or the speed here: the profile is unbounded".into(),
+                ));
+            }
+            if xn < w.xlo[j + 1] {
+                let row = if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[j * w.m + c.kmax]))) };
+                return Err(fail(
+                    cs,
+                    j + 1,
+                    row,
+                    format!(
+                        "even the largest acceleration cannot keep the motion going ({})",
+                        row_name(cs, row)
+                    ),
+                ));
+            }
+            j += 1;
+            x[j] = xn;
+            cur.s.push(s[j]);
+            cur.x.push(xn);
+            if j == n - 1 {
+                // The end curve was not met: the end speed is out of reach.
+                extremals.push(cur);
+                let row = if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[(j - 1) * w.m + c.kmax]))) };
+                return Err(fail(
+                    cs,
+                    n - 1,
+                    row,
+                    format!(
+                        "the end speed {:.6} cannot be reached (at most {:.6}; {})",
+                        end_speed,
+                        xn.max(0.0).sqrt(),
+                        row_name(cs, row)
+                    ),
+                ));
+            }
+        }
+        extremals.push(cur);
+        // Search the MVC ahead for the first point that is not a sink.
+        let mut sw = NONE;
+        let mut k = blocked + 1;
+        while k + 1 < n {
+            if !w.sink(k) {
+                sw = k;
+                break;
+            }
+            k += 1;
+        }
+        if sw == NONE {
+            return Err(fail(
+                cs,
+                blocked + 1,
+                None,
+                "the motion cannot stay below the maximum velocity curve: no switching point ahead".into(),
+            ));
+        }
+        switch_points.push(SwitchPoint { s: s[sw], kind: w.classify(sw) });
+        // Min-extremal backward from the switching point until it meets the profile.
+        let mut bk = Extremal { kind: ExtremalKind::Min, s: vec![s[sw]], x: vec![w.xl[sw]] };
+        x[sw] = w.xl[sw];
+        let mut k = sw;
+        loop {
+            if k == 0 {
+                return Err(fail(
+                    cs,
+                    0,
+                    None,
+                    format!(
+                        "the start speed {:.6} is too high to brake for s = {:.6} (at most {:.6})",
+                        start_speed,
+                        s[sw],
+                        x[0].sqrt()
+                    ),
+                ));
+            }
+            let i = k - 1;
+            match w.back_step(i, x[k]) {
+                Err(row) => {
+                    return Err(fail(
+                        cs,
+                        i,
+                        Some(row),
+                        format!(
+                            "cannot brake to the switching point at s = {:.6} ({})",
+                            s[sw],
+                            row_name(cs, Some(row))
+                        ),
+                    ));
+                }
+                Ok(xi) => {
+                    bk.s.push(s[i]);
+                    bk.x.push(xi);
+                    if xi >= x[i] {
+                        break;
+                    }
+                    x[i] = xi;
+                    k = i;
+                }
+            }
+        }
+        bk.s.reverse();
+        bk.x.reverse();
+        extremals.push(bk);
+        i0 = sw;
+    }
+
+    // 4. Check every step under the discrete reading; repair by lowering x.
+    for i in (0..n - 1).rev() {
+        if step_excess(cs, &x, i) <= REPAIR_REL {
+            continue;
+        }
+        let (xa, xb, ra, _) = w.step_set(i, x[i + 1]);
+        let ok = xa <= xb + VERTEX_SLACK_REL * xb.abs().max(x[i + 1].abs());
+        if i == 0 || !ok || x[i] < xa {
+            let row = worst_row(cs, &x, i).or(Some(ra));
+            return Err(fail(
+                cs,
+                i,
+                row,
+                format!(
+                    "the curves cannot be joined here within the limits ({})",
+                    row_name(cs, row)
+                ),
+            ));
+        }
+        x[i] = xb.min(x[i]);
+    }
+
+    let mut active = Vec::with_capacity(n);
+    for i in 0..n {
+        let (iu, ir) = if i + 1 < n { (i, i) } else { (n - 2, n - 1) };
+        let u = (x[iu + 1] - x[iu]) / (s[iu + 1] - s[iu]);
+        let mut best = (f64::INFINITY, NONE, Side::Upper);
+        for k in 0..w.m {
+            let (sl, side) = row_slack(cs, ir, k, u, x[i]);
+            if sl < best.0 {
+                best = (sl, k, side);
+            }
+        }
+        active.push(if best.0 <= ACTIVE_REL { Some((best.1, best.2)) } else { None });
+    }
+    switch_points.sort_by(|a, b| a.s.total_cmp(&b.s));
+    Ok(ExtremalSolution {
+        profile: Profile { s: s.clone(), x },
+        mvc_x: w.xl,
+        switch_points,
+        extremals,
+        active,
+    })
+}
+
+/// Largest relative excess over the rows of step i (point i at `(u_i, x_i)`,
+/// and the last point at `(u_{N-2}, x_{N-1})` for the last step).
+fn step_excess(cs: &ConstraintSet, x: &[f64], i: usize) -> f64 {
+    let n = cs.points();
+    let u = (x[i + 1] - x[i]) / (cs.s[i + 1] - cs.s[i]);
+    let mut e = 0.0f64;
+    for k in 0..cs.m() {
+        e = e.max(row_excess(cs, i, k, u, x[i]).0);
+        if i + 2 == n {
+            e = e.max(row_excess(cs, n - 1, k, u, x[n - 1]).0);
+        }
+    }
+    e
+}
+
+fn worst_row(cs: &ConstraintSet, x: &[f64], i: usize) -> Option<(usize, Side)> {
+    let u = (x[i + 1] - x[i]) / (cs.s[i + 1] - cs.s[i]);
+    let mut best = (0.0, None);
+    for k in 0..cs.m() {
+        let (e, side) = row_excess(cs, i, k, u, x[i]);
+        if e > best.0 {
+            best = (e, Some((k, side)));
+        }
+    }
+    best.1
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::space::constraints::{Limit, RowTag};
+
+    fn tag(j: usize, l: Limit) -> RowTag {
+        RowTag { joint: Some(j), limit: l }
+    }
+
+    /// Brute force: the u interval at x from every row separately.
+    fn brute_cut(cs: &ConstraintSet, i: usize, x: f64) -> (f64, f64) {
+        let r = cs.rows(i);
+        let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+        for k in 0..r.len() {
+            let t = r.beta[k] * x + r.gamma[k];
+            if r.alpha[k] == 0.0 {
+                if t < r.lo[k] || t > r.hi[k] {
+                    return (1.0, -1.0);
+                }
+                continue;
+            }
+            let (a, b) = ((r.lo[k] - t) / r.alpha[k], (r.hi[k] - t) / r.alpha[k]);
+            lo = lo.max(a.min(b));
+            hi = hi.min(a.max(b));
+        }
+        (lo, hi)
+    }
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64) / ((1u64 << 53) as f64)
+    }
+
+    fn random_set(seed: &mut u64, n: usize, rows: usize) -> ConstraintSet {
+        let mut cs = ConstraintSet::new((0..n).map(|i| i as f64 / (n - 1) as f64).collect());
+        for j in 0..rows {
+            let mut vals = Vec::new();
+            for _ in 0..n {
+                let a = 2.0 * lcg(seed) - 1.0;
+                let b = 2.0 * lcg(seed) - 1.0;
+                let g = 0.4 * lcg(seed) - 0.2;
+                vals.push((a, b, g, -1.0 - lcg(seed), 1.0 + lcg(seed)));
+            }
+            cs.push_row(tag(j, Limit::Torque), |i| vals[i]);
+        }
+        cs.push_row(tag(0, Limit::Velocity), |_| (0.0, 1.0, 0.0, f64::NEG_INFINITY, 4.0));
+        cs
+    }
+
+    #[test]
+    fn mvc_is_the_top_of_the_polygon() {
+        let mut seed = 7u64;
+        let cs = random_set(&mut seed, 40, 4);
+        let w = Work::new(&cs).unwrap();
+        for i in 0..cs.points() {
+            let xl = w.xl[i];
+            let (l, h) = brute_cut(&cs, i, xl);
+            assert!(l <= h + 1e-9 * (l.abs() + h.abs() + 1.0), "cut empty at the MVC, point {i}");
+            let above = xl * (1.0 + 1e-9) + 1e-12;
+            let (l, h) = brute_cut(&cs, i, above);
+            assert!(l > h, "cut not empty above the MVC at point {i}: {l} {h}");
+        }
+    }
+
+    #[test]
+    fn backward_step_is_exact_and_changes_line_inside_the_step() {
+        // Two lower-bound lines of u that cross at x = 1: u >= -1 - x (row A)
+        // and u >= -3 + x (row B). A fixed-point iteration started on row A's
+        // line would jump between the lines; the exact step lands on row B.
+        let mut cs = ConstraintSet::new(vec![0.0, 0.5, 1.0]);
+        cs.push_row(tag(0, Limit::Torque), |_| (1.0, 1.0, 0.0, -1.0, 10.0));
+        cs.push_row(tag(1, Limit::Torque), |_| (1.0, -1.0, 0.0, -3.0, 10.0));
+        let w = Work::new(&cs).unwrap();
+        let y = 0.3;
+        let xi = w.back_step(0, y).unwrap();
+        let c = w.cut(0, xi);
+        let d = 0.5;
+        assert!((xi + d * c.umin - y).abs() < 1e-14, "implicit equation x + d u_min(x) = y");
+        assert_eq!(c.kmin, 1);
+        // A bisection on the PL function agrees.
+        let g = |x: f64| x + d * brute_cut(&cs, 0, x).0 - y;
+        let (mut a, mut b) = (0.0, 5.0);
+        for _ in 0..200 {
+            let mid = 0.5 * (a + b);
+            if g(mid) > 0.0 {
+                b = mid
+            } else {
+                a = mid
+            }
+        }
+        assert!((a - xi).abs() < 1e-12, "{a} vs {xi}");
+    }
+}
