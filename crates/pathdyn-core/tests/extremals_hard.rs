@@ -1,0 +1,328 @@
+//! Hard cases of the extremal solver on synthetic constraint sets, each
+//! against a closed form derived here or against an independent greedy
+//! reference (largest feasible x at every point, by bisection on brute-force
+//! cuts: no code shared with the solver).
+
+use pathdyn_core::solve::extremals::{solve, ExtremalSolution};
+use pathdyn_core::solve::{Profile, SwitchKind};
+use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag, Side};
+
+fn grid(n: usize, len: f64) -> Vec<f64> {
+    (0..n).map(|i| len * i as f64 / (n - 1) as f64).collect()
+}
+
+fn tag(j: usize, l: Limit) -> RowTag {
+    RowTag { joint: Some(j), limit: l }
+}
+
+/// The u interval at point i and x, row by row (empty: lo > hi).
+fn cut(cs: &ConstraintSet, i: usize, x: f64) -> (f64, f64) {
+    let r = cs.rows(i);
+    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
+    for k in 0..r.len() {
+        let t = r.beta[k] * x + r.gamma[k];
+        if r.alpha[k] == 0.0 {
+            if t < r.lo[k] || t > r.hi[k] {
+                return (1.0, -1.0);
+            }
+            continue;
+        }
+        let (a, b) = ((r.lo[k] - t) / r.alpha[k], (r.hi[k] - t) / r.alpha[k]);
+        lo = lo.max(a.min(b));
+        hi = hi.min(a.max(b));
+    }
+    (lo, hi)
+}
+
+/// Largest x in [0, cap] with `ok(x)`, given that the ok set is an interval:
+/// a scan finds one ok point, bisection its upper end.
+fn largest(ok: impl Fn(f64) -> bool, cap: f64) -> Option<f64> {
+    if ok(cap) {
+        return Some(cap);
+    }
+    let samples = 4000;
+    let mut good = None;
+    for j in (0..samples).rev() {
+        let x = cap * j as f64 / samples as f64;
+        if ok(x) {
+            good = Some(x);
+            break;
+        }
+    }
+    let mut a = good?;
+    let mut b = (a + cap / samples as f64).min(cap);
+    for _ in 0..200 {
+        let m = 0.5 * (a + b);
+        if ok(m) {
+            a = m
+        } else {
+            b = m
+        }
+    }
+    Some(a)
+}
+
+/// The greedy reference: MVC by bisection, controllable upper bounds by a
+/// backward pass, then the forward pass that takes the largest reachable x
+/// below them; repeated to a fixed point.
+pub fn greedy(cs: &ConstraintSet, x0: f64, x1: f64, cap: f64) -> Vec<f64> {
+    let n = cs.points();
+    let nonempty = |i: usize, x: f64| {
+        let (l, h) = cut(cs, i, x);
+        l <= h
+    };
+    let mut ub: Vec<f64> = (0..n).map(|i| largest(|x| nonempty(i, x), cap).expect("MVC")).collect();
+    for _round in 0..5 {
+        let before = ub.clone();
+        ub[n - 1] = x1;
+        for i in (0..n - 1).rev() {
+            let d = cs.s[i + 1] - cs.s[i];
+            let y = ub[i + 1];
+            let ok = |x: f64| {
+                let (l, h) = cut(cs, i, x);
+                if l > h {
+                    return false;
+                }
+                if i + 2 == n {
+                    let u = (x1 - x) / d;
+                    let (l2, h2) = cut(cs, n - 1, x1);
+                    return u >= l.max(l2) && u <= h.min(h2);
+                }
+                // Some x_{i+1} in [0, y] reachable.
+                x + d * l <= y && x + d * h >= 0.0
+            };
+            ub[i] = largest(ok, ub[i]).expect("controllable");
+        }
+        let mut x = ub.clone();
+        x[0] = x0;
+        for i in 0..n - 2 {
+            let d = cs.s[i + 1] - cs.s[i];
+            let (_, h) = cut(cs, i, x[i]);
+            x[i + 1] = (x[i] + d * h).min(ub[i + 1]);
+        }
+        x[n - 1] = x1;
+        ub = x;
+        if ub == before {
+            break;
+        }
+    }
+    ub
+}
+
+fn duration(s: &[f64], x: &[f64]) -> f64 {
+    Profile { s: s.to_vec(), x: x.to_vec() }.duration()
+}
+
+/// Largest relative excess of any row under the discrete reading.
+fn max_excess(cs: &ConstraintSet, x: &[f64]) -> f64 {
+    let n = cs.points();
+    let mut worst = 0.0f64;
+    for i in 0..n {
+        let j = if i + 1 < n { i } else { n - 2 };
+        let u = (x[j + 1] - x[j]) / (cs.s[j + 1] - cs.s[j]);
+        let r = cs.rows(i);
+        for k in 0..r.len() {
+            let terms = [r.alpha[k] * u, r.beta[k] * x[i], r.gamma[k]];
+            let v: f64 = terms.iter().sum();
+            let mut scale = terms.iter().fold(0.0f64, |a, t| a.max(t.abs()));
+            for b in [r.lo[k], r.hi[k]] {
+                if b.is_finite() {
+                    scale = scale.max(b.abs());
+                }
+            }
+            let e = (v - r.hi[k]).max(r.lo[k] - v).max(0.0);
+            if e > 0.0 {
+                worst = worst.max(e / scale.max(f64::MIN_POSITIVE));
+            }
+        }
+        assert!(x[i] >= 0.0);
+    }
+    worst
+}
+
+/// Bang-bang: at every point some row is active, or the point or the next
+/// one lies on the MVC, or x = 0; junctions of two curves (at most two per
+/// switching point and one for the end curve) and the last point excepted.
+fn assert_bang_bang(sol: &ExtremalSolution) {
+    let x = &sol.profile.x;
+    let n = x.len();
+    let on = |i: usize| x[i] >= sol.mvc_x[i] * (1.0 - 1e-9);
+    let mut free = 0;
+    for i in 0..n - 1 {
+        // The last step is bound by the rows of both of its points.
+        let active = sol.active[i].is_some() || (i + 2 == n && sol.active[n - 1].is_some());
+        if !active && !on(i) && !on(i + 1) && x[i] > 0.0 {
+            free += 1;
+        }
+    }
+    let allowed = 2 * sol.switch_points.len() + 1;
+    assert!(free <= allowed, "{free} points with no active row (allowed {allowed})");
+}
+
+fn check(cs: &ConstraintSet, sol: &ExtremalSolution) {
+    let e = max_excess(cs, &sol.profile.x);
+    assert!(e <= 1e-9, "rows violated by {e:e}");
+    assert_bang_bang(sol);
+}
+
+/// |alpha(s) u + b(s) x| <= 1 and |u| <= 1: the MVC is (1 + |alpha|) / b
+/// with a minimum 1 / b where alpha = 0.
+fn zero_inertia_set(n: usize, len: f64, alpha: impl Fn(f64) -> f64, b: impl Fn(f64) -> f64) -> ConstraintSet {
+    let s = grid(n, len);
+    let mut cs = ConstraintSet::new(s.clone());
+    cs.push_row(tag(0, Limit::Torque), |i| (alpha(s[i]), b(s[i]), 0.0, -1.0, 1.0));
+    cs.push_row(tag(0, Limit::Acceleration), |_| (1.0, 0.0, 0.0, -1.0, 1.0));
+    cs
+}
+
+#[test]
+fn a_zero_inertia_point_is_the_switching_point() {
+    // alpha = 0.2 (s - 2) on [0, 4], b = 1. Before s* = 2 a speed above
+    // x = 1 forces acceleration (alpha < 0), after it deceleration, and the
+    // MVC there is 1: the profile must pass s* at x = 1, the switch from the
+    // max to the min side happens there (kind zero-inertia). The time-optimal
+    // motion: u = 1 (x = s) up to s = 1, the singular arc x = 1 (u = 0, the
+    // torque row at its bound) to s = 3, u = -1 to rest: T = 2 + 2 + 2 = 6.
+    for n in [1000, 1001] {
+        let cs = zero_inertia_set(n, 4.0, |s| 0.2 * (s - 2.0), |_| 1.0);
+        let sol = solve(&cs, 0.0, 0.0).unwrap();
+        check(&cs, &sol);
+        let d = 4.0 / (n - 1) as f64;
+        assert_eq!(sol.switch_points.len(), 1, "{:?}", sol.switch_points);
+        let sp = sol.switch_points[0];
+        assert_eq!(sp.kind, SwitchKind::ZeroInertia);
+        assert!((sp.s - 2.0).abs() <= 2.0 * d, "switch at {}", sp.s);
+        let t = sol.profile.duration();
+        assert!((t - 6.0).abs() / 6.0 < 2e-3, "T = {t}");
+        // The singular arc.
+        for (i, &s) in cs.s.iter().enumerate() {
+            if (1.05..2.95).contains(&s) {
+                assert!((sol.profile.x[i] - 1.0).abs() < 2.0 * d, "x({s}) = {}", sol.profile.x[i]);
+            }
+        }
+        let reference = greedy(&cs, 0.0, 0.0, 10.0);
+        let tr = duration(&cs.s, &reference);
+        assert!((t - tr).abs() / tr < 1e-6, "extremals {t} vs greedy {tr}");
+    }
+}
+
+#[test]
+fn several_zero_inertia_points_in_a_row() {
+    // alpha = 0.2 sin(pi s) on [0, 6]: zeros at s = 1..5; b varies so that the
+    // MVC minima differ.
+    let n = 1500;
+    let cs = zero_inertia_set(n, 6.0, |s| 0.2 * (std::f64::consts::PI * s).sin(), |s| 1.0 + 0.3 * (0.7 * s).sin());
+    let sol = solve(&cs, 0.0, 0.0).unwrap();
+    check(&cs, &sol);
+    let d = 6.0 / (n - 1) as f64;
+    assert!(sol.switch_points.len() >= 2, "{:?}", sol.switch_points);
+    for sp in &sol.switch_points {
+        assert_eq!(sp.kind, SwitchKind::ZeroInertia, "{sp:?}");
+        assert!((sp.s - sp.s.round()).abs() <= 2.0 * d, "{sp:?} not at a zero of alpha");
+    }
+    let t = sol.profile.duration();
+    let reference = greedy(&cs, 0.0, 0.0, 10.0);
+    let tr = duration(&cs.s, &reference);
+    assert!((t - tr).abs() / tr < 1e-6, "extremals {t} vs greedy {tr}");
+}
+
+/// Point mass (u in [-3, 3]) with a speed row x <= c |s - 1| on [0, 2].
+fn touching_zero(n: usize, c: f64) -> ConstraintSet {
+    let s = grid(n, 2.0);
+    let mut cs = ConstraintSet::new(s.clone());
+    cs.push_row(tag(0, Limit::Torque), |_| (1.0, 0.0, 0.0, -3.0, 3.0));
+    cs.push_row(tag(0, Limit::Velocity), |i| (0.0, 1.0, 0.0, f64::NEG_INFINITY, c * (s[i] - 1.0).abs()));
+    cs
+}
+
+#[test]
+fn the_mvc_touching_zero_stops_the_motion_there() {
+    // c = 6 > 3: the MVC falls faster than braking allows, the profile must
+    // stop at s = 1 (two triangles with u = +-3 on [0, 1] and [1, 2]):
+    // T = 2 * 2 sqrt(1 / 1.5) (sdd = 1.5).
+    let n = 1001;
+    let cs = touching_zero(n, 6.0);
+    let sol = solve(&cs, 0.0, 0.0).unwrap();
+    check(&cs, &sol);
+    assert_eq!(sol.profile.x[500], 0.0);
+    let t = sol.profile.duration();
+    let exact = 4.0 * (1.0f64 / 1.5).sqrt();
+    assert!(t.is_finite() && (t - exact).abs() / exact < 2e-3, "T = {t} vs {exact}");
+    assert_eq!(sol.switch_points.len(), 1);
+    assert!((sol.switch_points[0].s - 1.0).abs() < 1e-12);
+    assert_eq!(sol.switch_points[0].kind, SwitchKind::Discontinuity);
+
+    // c = 2 < 3: the MVC itself can be followed (a boundary arc down to rest
+    // and up again). x = 3 s meets 2 (1 - s) at s = 0.4;
+    // T = 2 (2 sqrt(0.4 / 3) + sqrt(2 * 0.6)).
+    let cs = touching_zero(n, 2.0);
+    let sol = solve(&cs, 0.0, 0.0).unwrap();
+    check(&cs, &sol);
+    assert_eq!(sol.profile.x[500], 0.0);
+    let exact = 2.0 * (2.0 * (0.4f64 / 3.0).sqrt() + 1.2f64.sqrt());
+    let t = sol.profile.duration();
+    assert!((t - exact).abs() / exact < 2e-3, "T = {t} vs {exact}");
+    assert!(sol.switch_points.is_empty(), "{:?}", sol.switch_points);
+}
+
+#[test]
+fn the_active_row_changes_inside_a_backward_step() {
+    // u >= -1 - x (row 0) and u >= -3 + x (row 1) cross at x = 1; u <= 2,
+    // x <= 3. Braking from x = 3 to rest passes x = 1 between grid points.
+    let n = 400;
+    let mut cs = ConstraintSet::new(grid(n, 4.0));
+    cs.push_row(tag(0, Limit::Torque), |_| (1.0, 1.0, 0.0, -1.0, f64::INFINITY));
+    cs.push_row(tag(1, Limit::Torque), |_| (1.0, -1.0, 0.0, -3.0, f64::INFINITY));
+    cs.push_row(tag(2, Limit::Acceleration), |_| (1.0, 0.0, 0.0, f64::NEG_INFINITY, 2.0));
+    cs.push_row(tag(0, Limit::Velocity), |_| (0.0, 1.0, 0.0, f64::NEG_INFINITY, 3.0));
+    let sol = solve(&cs, 0.0, 0.0).unwrap();
+    check(&cs, &sol);
+    let x = &sol.profile.x;
+    let mut changed = 0;
+    for i in 0..n - 1 {
+        let braking = x[i + 1] < x[i] && x[i] < 3.0 * (1.0 - 1e-9);
+        if !braking {
+            continue;
+        }
+        let want = if x[i] < 1.0 { 0 } else { 1 };
+        // (The last step is bound by the rows of the last point instead.)
+        if (x[i] - 1.0).abs() > 1e-9 && i + 2 < n {
+            assert_eq!(sol.active[i], Some((want, Side::Lower)), "i = {i}, x = {}", x[i]);
+        }
+        if x[i] > 1.0 && x[i + 1] < 1.0 {
+            changed += 1;
+        }
+    }
+    assert_eq!(changed, 1, "one braking step crosses x = 1");
+    let tr = duration(&cs.s, &greedy(&cs, 0.0, 0.0, 10.0));
+    let t = sol.profile.duration();
+    assert!((t - tr).abs() / tr < 1e-6, "{t} vs {tr}");
+}
+
+fn time_solve(cs: &ConstraintSet) -> f64 {
+    let mut best = f64::INFINITY;
+    for _ in 0..3 {
+        let t0 = std::time::Instant::now();
+        let sol = solve(cs, 0.0, 0.0).unwrap();
+        best = best.min(t0.elapsed().as_secs_f64());
+        std::hint::black_box(sol);
+    }
+    best
+}
+
+#[test]
+fn very_fine_grids_take_linear_time() {
+    let make = |n| zero_inertia_set(n, 6.0, |s| 0.2 * (std::f64::consts::PI * s).sin(), |s| 1.0 + 0.3 * (0.7 * s).sin());
+    let small = make(10_000);
+    let big = make(100_000);
+    let sol = solve(&big, 0.0, 0.0).unwrap();
+    check(&big, &sol);
+    let t_small = solve(&small, 0.0, 0.0).unwrap().profile.duration();
+    let t_big = sol.profile.duration();
+    assert!((t_small - t_big).abs() / t_big < 1e-3, "{t_small} vs {t_big}");
+    let (a, b) = (time_solve(&small), time_solve(&big));
+    eprintln!("N = 1e4: {:.3} ms, N = 1e5: {:.3} ms", a * 1e3, b * 1e3);
+    assert!(b < 30.0 * a, "10x the points took {:.1}x the time", b / a);
+}
+
+
