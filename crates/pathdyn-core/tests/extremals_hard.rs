@@ -300,19 +300,17 @@ fn the_active_row_changes_inside_a_backward_step() {
 }
 
 fn time_solve(cs: &ConstraintSet) -> f64 {
-    let mut best = f64::INFINITY;
-    for _ in 0..3 {
-        let t0 = std::time::Instant::now();
-        let sol = solve(cs, 0.0, 0.0).unwrap();
-        best = best.min(t0.elapsed().as_secs_f64());
-        std::hint::black_box(sol);
-    }
-    best
+    let t0 = std::time::Instant::now();
+    let sol = solve(cs, 0.0, 0.0).unwrap();
+    let dt = t0.elapsed().as_secs_f64();
+    std::hint::black_box(sol);
+    dt
 }
 
 #[test]
 fn very_fine_grids_take_linear_time() {
-    let make = |n| zero_inertia_set(n, 6.0, |s| 0.2 * (std::f64::consts::PI * s).sin(), |s| 1.0 + 0.3 * (0.7 * s).sin());
+    let make =
+        |n| zero_inertia_set(n, 6.0, |s| 0.2 * (std::f64::consts::PI * s).sin(), |s| 1.0 + 0.3 * (0.7 * s).sin());
     let small = make(10_000);
     let big = make(100_000);
     let sol = solve(&big, 0.0, 0.0).unwrap();
@@ -320,9 +318,17 @@ fn very_fine_grids_take_linear_time() {
     let t_small = solve(&small, 0.0, 0.0).unwrap().profile.duration();
     let t_big = sol.profile.duration();
     assert!((t_small - t_big).abs() / t_big < 1e-3, "{t_small} vs {t_big}");
-    let (a, b) = (time_solve(&small), time_solve(&big));
+    // The work is linear: all integrated curves together visit each grid
+    // point about once.
+    let visits: usize = sol.extremals.iter().map(|e| e.s.len()).sum();
+    assert!(visits < 2 * big.points(), "{visits} curve points for N = {}", big.points());
+    // And so is the time (best of interleaved rounds, robust to a loaded
+    // machine): a quadratic search would take 100x for 10x the points.
+    let (mut a, mut b) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..5 {
+        a = a.min(time_solve(&small));
+        b = b.min(time_solve(&big));
+    }
     eprintln!("N = 1e4: {:.3} ms, N = 1e5: {:.3} ms", a * 1e3, b * 1e3);
-    assert!(b < 30.0 * a, "10x the points took {:.1}x the time", b / a);
+    assert!(b < 40.0 * a, "10x the points took {:.1}x the time", b / a);
 }
-
-

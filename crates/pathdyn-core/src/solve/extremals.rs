@@ -205,32 +205,6 @@ pub fn row_excess(cs: &ConstraintSet, i: usize, k: usize, u: f64, x: f64) -> (f6
     }
 }
 
-/// Relative slack of row `k` at `(u, x)` to its nearer bound (0 when on it).
-fn row_slack(cs: &ConstraintSet, i: usize, k: usize, u: f64, x: f64) -> (f64, Side) {
-    let o = i * cs.m() + k;
-    let (a, b, g) = (cs.alpha[o] * u, cs.beta[o] * x, cs.gamma[o]);
-    let v = a + b + g;
-    let scale = a.abs().max(b.abs()).max(g.abs());
-    let rel = |e: f64, bound: f64| {
-        if !bound.is_finite() {
-            return f64::INFINITY;
-        }
-        let sc = scale.max(bound.abs());
-        if sc > 0.0 {
-            e.max(0.0) / sc
-        } else {
-            0.0
-        }
-    };
-    let up = rel(cs.hi[o] - v, cs.hi[o]);
-    let dn = rel(v - cs.lo[o], cs.lo[o]);
-    if up <= dn {
-        (up, Side::Upper)
-    } else {
-        (dn, Side::Lower)
-    }
-}
-
 fn fail(cs: &ConstraintSet, i: usize, row: Option<(usize, Side)>, reason: String) -> Infeasible {
     let (joint, limit) = match row {
         Some((k, side)) if k < cs.m() => (cs.tags[k].joint, cs.tags[k].limit_name(side)),
@@ -346,7 +320,12 @@ impl<'a> Work<'a> {
                 if b == 0.0 {
                     if g < lo || g > hi {
                         let side = if g < lo { Side::Lower } else { Side::Upper };
-                        return Err(fail(cs, i, Some((k, side)), "a row that does not depend on u or x is violated".into()));
+                        return Err(fail(
+                            cs,
+                            i,
+                            Some((k, side)),
+                            "a row that does not depend on u or x is violated".into(),
+                        ));
                     }
                     continue;
                 }
@@ -413,7 +392,8 @@ impl<'a> Work<'a> {
             if sigma > 0.0 || (sigma == 0.0 && d0 >= 0.0) {
                 // f is non-decreasing and ends >= 0: the speed is unlimited.
                 let (fa, _) = f(xa);
-                let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, f64::INFINITY, true).ok_or_else(|| empty(xa))? };
+                let lo =
+                    if fa >= 0.0 { xa } else { self.newton(i, xa, f64::INFINITY, true).ok_or_else(|| empty(xa))? };
                 return Ok((lo, f64::INFINITY));
             }
             if sigma >= 0.0 {
@@ -626,8 +606,10 @@ impl<'a> Work<'a> {
         let o = k * m;
         for r in 0..m {
             if self.inva[o + r] == 0.0 {
-                let (sl, _) = row_slack(cs, k, r, 0.0, xk);
-                if sl <= ACTIVE_REL && changes(r) {
+                let o = k * m + r;
+                let v = cs.beta[o] * xk + cs.gamma[o];
+                let tight = (cs.hi[o] - v).min(v - cs.lo[o]) <= ACTIVE_REL * v.abs().max(cs.gamma[o].abs());
+                if tight && changes(r) {
                     return SwitchKind::ZeroInertia;
                 }
             }
@@ -666,9 +648,7 @@ fn row_name(cs: &ConstraintSet, r: Option<(usize, Side)>) -> String {
 /// `limit = "input"`).
 pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<ExtremalSolution, Infeasible> {
     if !(start_speed.is_finite() && start_speed >= 0.0 && end_speed.is_finite() && end_speed >= 0.0) {
-        return Err(bad_input(format!(
-            "start and end speed must be finite and >= 0 (got {start_speed}, {end_speed})"
-        )));
+        return Err(bad_input(format!("start and end speed must be finite and >= 0 (got {start_speed}, {end_speed})")));
     }
     let w = Work::new(cs)?;
     let n = w.n;
@@ -785,10 +765,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
                     cs,
                     j + 1,
                     row,
-                    format!(
-                        "even the largest acceleration cannot keep the motion going ({})",
-                        row_name(cs, row)
-                    ),
+                    format!("even the largest acceleration cannot keep the motion going ({})", row_name(cs, row)),
                 ));
             }
             j += 1;
@@ -798,7 +775,8 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
             if j == n - 1 {
                 // The end curve was not met: the end speed is out of reach.
                 extremals.push(cur);
-                let row = if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[(j - 1) * w.m + c.kmax]))) };
+                let row =
+                    if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[(j - 1) * w.m + c.kmax]))) };
                 return Err(fail(
                     cs,
                     n - 1,
@@ -881,76 +859,85 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
         i0 = sw;
     }
 
-    // 4. Check every step under the discrete reading; repair by lowering x.
+    // 4. Check every step under the discrete reading; repair by lowering x
+    //    (backward, so that a lowered x_i is checked again in step i-1).
+    let mut active = vec![None; n];
+    let u_of = |x: &[f64], i: usize| (x[i + 1] - x[i]) / (s[i + 1] - s[i]);
+    let last = scan(cs, n - 1, u_of(&x, n - 2), x[n - 1]);
+    active[n - 1] = last.active;
     for i in (0..n - 1).rev() {
-        if step_excess(cs, &x, i) <= REPAIR_REL {
-            continue;
+        let mut sc = scan(cs, i, u_of(&x, i), x[i]);
+        let mut excess = sc.excess;
+        if i + 2 == n {
+            excess = excess.max(last.excess);
         }
-        let (xa, xb, ra, _) = w.step_set(i, x[i + 1]);
-        let ok = xa <= xb + VERTEX_SLACK_REL * xb.abs().max(x[i + 1].abs());
-        if i == 0 || !ok || x[i] < xa {
-            let row = worst_row(cs, &x, i).or(Some(ra));
-            return Err(fail(
-                cs,
-                i,
-                row,
-                format!(
-                    "the curves cannot be joined here within the limits ({})",
-                    row_name(cs, row)
-                ),
-            ));
-        }
-        x[i] = xb.min(x[i]);
-    }
-
-    let mut active = Vec::with_capacity(n);
-    for i in 0..n {
-        let (iu, ir) = if i + 1 < n { (i, i) } else { (n - 2, n - 1) };
-        let u = (x[iu + 1] - x[iu]) / (s[iu + 1] - s[iu]);
-        let mut best = (f64::INFINITY, NONE, Side::Upper);
-        for k in 0..w.m {
-            let (sl, side) = row_slack(cs, ir, k, u, x[i]);
-            if sl < best.0 {
-                best = (sl, k, side);
+        if excess > REPAIR_REL {
+            let (xa, xb, ra, _) = w.step_set(i, x[i + 1]);
+            let ok = xa <= xb + VERTEX_SLACK_REL * xb.abs().max(x[i + 1].abs());
+            if i == 0 || !ok || x[i] < xa {
+                let row = sc.worst.or(last.worst.filter(|_| i + 2 == n)).or(Some(ra));
+                return Err(fail(
+                    cs,
+                    i,
+                    row,
+                    format!("the curves cannot be joined here within the limits ({})", row_name(cs, row)),
+                ));
             }
+            x[i] = xb.min(x[i]);
+            sc = scan(cs, i, u_of(&x, i), x[i]);
         }
-        active.push(if best.0 <= ACTIVE_REL { Some((best.1, best.2)) } else { None });
+        active[i] = sc.active;
     }
     switch_points.sort_by(|a, b| a.s.total_cmp(&b.s));
-    Ok(ExtremalSolution {
-        profile: Profile { s: s.clone(), x },
-        mvc_x: w.xl,
-        switch_points,
-        extremals,
-        active,
-    })
+    Ok(ExtremalSolution { profile: Profile { s: s.clone(), x }, mvc_x: w.xl, switch_points, extremals, active })
 }
 
-/// Largest relative excess over the rows of step i (point i at `(u_i, x_i)`,
-/// and the last point at `(u_{N-2}, x_{N-1})` for the last step).
-fn step_excess(cs: &ConstraintSet, x: &[f64], i: usize) -> f64 {
-    let n = cs.points();
-    let u = (x[i + 1] - x[i]) / (cs.s[i + 1] - cs.s[i]);
-    let mut e = 0.0f64;
-    for k in 0..cs.m() {
-        e = e.max(row_excess(cs, i, k, u, x[i]).0);
-        if i + 2 == n {
-            e = e.max(row_excess(cs, n - 1, k, u, x[n - 1]).0);
-        }
-    }
-    e
+/// What one pass over the rows of a point at `(u, x)` finds.
+struct Scan {
+    /// Largest relative excess over a bound (0 inside), see [`row_excess`].
+    excess: f64,
+    /// The most violated row, if any.
+    worst: Option<(usize, Side)>,
+    /// The row nearest to a bound, if within [`ACTIVE_REL`].
+    active: Option<(usize, Side)>,
 }
 
-fn worst_row(cs: &ConstraintSet, x: &[f64], i: usize) -> Option<(usize, Side)> {
-    let u = (x[i + 1] - x[i]) / (cs.s[i + 1] - cs.s[i]);
-    let mut best = (0.0, None);
-    for k in 0..cs.m() {
-        let (e, side) = row_excess(cs, i, k, u, x[i]);
-        if e > best.0 {
-            best = (e, Some((k, side)));
+/// Check and find the active row of point p at `(u, x)` in one pass. Bounds
+/// are compared exactly first; the relative measures (a division) are formed
+/// only for the few rows at or over a bound.
+fn scan(cs: &ConstraintSet, p: usize, u: f64, x: f64) -> Scan {
+    let m = cs.m();
+    let r = p * m..(p + 1) * m;
+    let (a, b, g) = (&cs.alpha[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()]);
+    let (lo, hi) = (&cs.lo[r.clone()], &cs.hi[r]);
+    let mut out = Scan { excess: 0.0, worst: None, active: None };
+    let mut best = f64::INFINITY;
+    for k in 0..m {
+        let (ta, tb, tg) = (a[k] * u, b[k] * x, g[k]);
+        let v = ta + tb + tg;
+        let scale = ta.abs().max(tb.abs()).max(tg.abs());
+        let (du, dl) = (hi[k] - v, v - lo[k]);
+        let (gap, side, bound) = if du <= dl { (du, Side::Upper, hi[k]) } else { (dl, Side::Lower, lo[k]) };
+        if !bound.is_finite() {
+            continue;
+        }
+        let sc = scale.max(bound.abs());
+        if gap < 0.0 {
+            let e = if sc > 0.0 { -gap / sc } else { f64::INFINITY };
+            if e > out.excess {
+                out.excess = e;
+                out.worst = Some((k, side));
+            }
+        }
+        if gap <= ACTIVE_REL * sc {
+            let rel = if sc > 0.0 { gap.max(0.0) / sc } else { 0.0 };
+            if rel < best {
+                best = rel;
+                out.active = Some((k, side));
+            }
         }
     }
-    best.1
+    out
 }
 
 #[cfg(test)]
