@@ -145,3 +145,23 @@ fn impossible_boundary_speeds_are_reported() {
     let err = solve(&cs, 1.1, 0.0).unwrap_err();
     assert_eq!((err.index, err.limit.as_str()), (0, "velocity"));
 }
+
+#[test]
+fn an_empty_mvc_names_the_point_and_the_row() {
+    // A load that needs more force than the drive has, on [0.9, 1.1]: the
+    // torque row asks u in [(-3 - 5), (3 - 5)] = [-8, -2], the acceleration
+    // row |u| <= 1: no u at any x.
+    let n = 300;
+    let mut cs = ConstraintSet::new(grid(n, 2.0));
+    let s = cs.s.clone();
+    cs.push_row(RowTag { joint: Some(1), limit: Limit::Torque }, |i| {
+        let g = if (0.9..=1.1).contains(&s[i]) { 5.0 } else { 0.0 };
+        (1.0, 0.0, g, -3.0, 3.0)
+    });
+    cs.push_row(RowTag { joint: Some(1), limit: Limit::Acceleration }, |_| (1.0, 0.0, 0.0, -1.0, 1.0));
+    let err = solve(&cs, 0.0, 0.0).unwrap_err();
+    assert!((0.9..=1.1).contains(&err.s), "{err:?}");
+    assert_eq!(cs.s[err.index], err.s);
+    assert_eq!(err.joint, Some(1));
+    assert_eq!(err.limit, "torque_max");
+}

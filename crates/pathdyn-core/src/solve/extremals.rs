@@ -313,6 +313,8 @@ impl<'a> Work<'a> {
         let mut side_a = Side::Lower;
         // Asymptotic lines of u_max (least slope, then least intercept) and u_min.
         let (mut su, mut pu, mut sl, mut pl) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        // The u interval at x = 0 (the intercepts), to spare a pass below.
+        let (mut umin0, mut umax0) = (f64::NEG_INFINITY, f64::INFINITY);
         for k in 0..self.m {
             let (b, g, lo, hi) = (cs.beta[o + k], cs.gamma[o + k], cs.lo[o + k], cs.hi[o + k]);
             let r = self.inva[o + k];
@@ -350,6 +352,8 @@ impl<'a> Work<'a> {
             let l = (lo - g) * r;
             let h = (hi - g) * r;
             let (pl_k, pu_k) = if r > 0.0 { (l, h) } else { (h, l) };
+            umin0 = umin0.max(pl_k);
+            umax0 = umax0.min(pu_k);
             if pu_k.is_finite() && (q < su || (q == su && pu_k < pu)) {
                 su = q;
                 pu = pu_k;
@@ -405,7 +409,7 @@ impl<'a> Work<'a> {
             }
         }
         let hi = self.newton(i, x, xa, false).ok_or_else(|| empty(xa))?;
-        let (fa, _) = f(xa);
+        let fa = if xa == 0.0 { umax0 - umin0 } else { f(xa).0 };
         let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, hi, true).ok_or_else(|| empty(xa))? };
         Ok((lo, hi))
     }
