@@ -143,6 +143,7 @@ fn max_excess(cs: &ConstraintSet, x: &[f64]) -> f64 {
 /// Bang-bang: at every point some row is active, or the point or the next
 /// one lies on the MVC, or x = 0; junctions of two curves (at most two per
 /// switching point and one for the end curve) and the last point excepted.
+#[allow(clippy::needless_range_loop)]
 fn assert_bang_bang(sol: &ExtremalSolution) {
     let x = &sol.profile.x;
     let n = x.len();

@@ -152,7 +152,9 @@ struct Work<'a> {
     cs: &'a ConstraintSet,
     m: usize,
     n: usize,
-    /// `1 / alpha` per row entry, 0 where alpha is 0 (a row in x only).
+    /// `1 / alpha` per row entry, NaN where alpha is 0 (a row in x only): a
+    /// NaN bound drops out of `f64::min` / `f64::max`, so the u-interval
+    /// pass needs no branch for such rows.
     inva: Vec<f64>,
     /// Smallest admissible x per point (0 unless the rows forbid slow motion).
     xlo: Vec<f64>,
@@ -251,7 +253,7 @@ impl<'a> Work<'a> {
                 return Err(fail(cs, i, Some((k, Side::Lower)), "row has lower bound above upper bound".into()));
             }
         }
-        let inva = cs.alpha.iter().map(|&a| if a == 0.0 { 0.0 } else { 1.0 / a }).collect();
+        let inva = cs.alpha.iter().map(|&a| if a == 0.0 { f64::NAN } else { 1.0 / a }).collect();
         let mut w = Work { cs, m, n, inva, xlo: vec![0.0; n], xl: vec![0.0; n] };
         for i in 0..n {
             let (lo, hi) = w.mvc_point(i)?;
@@ -273,7 +275,7 @@ impl<'a> Work<'a> {
         let mut c = Cut { umin: f64::NEG_INFINITY, umax: f64::INFINITY, kmin: NONE, kmax: NONE };
         for k in 0..self.m {
             let rk = r[k];
-            if rk == 0.0 {
+            if rk.is_nan() {
                 continue;
             }
             let t = b[k] * x + g[k];
@@ -290,6 +292,27 @@ impl<'a> Work<'a> {
             }
         }
         c
+    }
+
+    /// `(u_min, u_max)` at point i and x without the rows: a branch-free pass
+    /// (rows in x only carry a NaN `1 / alpha` and drop out of min/max).
+    #[inline]
+    fn cut_values(&self, i: usize, x: f64) -> (f64, f64) {
+        let o = i * self.m;
+        let r = &self.inva[o..o + self.m];
+        let b = &self.cs.beta[o..o + self.m];
+        let g = &self.cs.gamma[o..o + self.m];
+        let lo = &self.cs.lo[o..o + self.m];
+        let hi = &self.cs.hi[o..o + self.m];
+        let (mut umin, mut umax) = (f64::NEG_INFINITY, f64::INFINITY);
+        for k in 0..self.m {
+            let t = b[k] * x + g[k];
+            let l = (lo[k] - t) * r[k];
+            let h = (hi[k] - t) * r[k];
+            umin = umin.max(l.min(h));
+            umax = umax.min(l.max(h));
+        }
+        (umin, umax)
     }
 
     /// Slope d(bound)/dx of row k's u bound at point i.
@@ -318,7 +341,7 @@ impl<'a> Work<'a> {
         for k in 0..self.m {
             let (b, g, lo, hi) = (cs.beta[o + k], cs.gamma[o + k], cs.lo[o + k], cs.hi[o + k]);
             let r = self.inva[o + k];
-            if r == 0.0 {
+            if r.is_nan() {
                 if b == 0.0 {
                     if g < lo || g > hi {
                         let side = if g < lo { Side::Lower } else { Side::Upper };
@@ -462,7 +485,7 @@ impl<'a> Work<'a> {
         let cs = self.cs;
         let o = i * self.m;
         for k in 0..self.m {
-            if self.inva[o + k] == 0.0 {
+            if self.inva[o + k].is_nan() {
                 let v = cs.beta[o + k] * x + cs.gamma[o + k];
                 if v > cs.hi[o + k] {
                     return Some((k, Side::Upper));
@@ -565,8 +588,8 @@ impl<'a> Work<'a> {
     /// the motion above the MVC at k+1.
     fn sink(&self, k: usize) -> bool {
         let d = self.cs.s[k + 1] - self.cs.s[k];
-        let c = self.cut(k, self.xl[k]);
-        self.xl[k] + d * c.umin > self.xl[k + 1]
+        let (umin, _) = self.cut_values(k, self.xl[k]);
+        self.xl[k] + d * umin > self.xl[k + 1]
     }
 
     /// The kind of the switching point at grid index k (see the module docs).
@@ -609,7 +632,7 @@ impl<'a> Work<'a> {
         }
         let o = k * m;
         for r in 0..m {
-            if self.inva[o + r] == 0.0 {
+            if self.inva[o + r].is_nan() {
                 let o = k * m + r;
                 let v = cs.beta[o] * xk + cs.gamma[o];
                 let tight = (cs.hi[o] - v).min(v - cs.lo[o]) <= ACTIVE_REL * v.abs().max(cs.gamma[o].abs());
@@ -739,9 +762,9 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
         let blocked;
         loop {
             let xj = x[j];
-            let c = w.cut(j, xj);
+            let (umin, umax) = w.cut_values(j, xj);
             let d = s[j + 1] - s[j];
-            let mut xn = xj + d * c.umax;
+            let mut xn = xj + d * umax;
             if j + 1 >= bend_from && xn >= x[j + 1] {
                 cur.s.push(s[j + 1]);
                 cur.x.push(xn.min(w.xl[j + 1]));
@@ -749,7 +772,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
                 break 'outer;
             }
             if xn > w.xl[j + 1] {
-                if xj + d * c.umin > w.xl[j + 1] {
+                if xj + d * umin > w.xl[j + 1] {
                     blocked = j;
                     break;
                 }
@@ -764,6 +787,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
                 ));
             }
             if xn < w.xlo[j + 1] {
+                let c = w.cut(j, xj);
                 let row = if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[j * w.m + c.kmax]))) };
                 return Err(fail(
                     cs,
@@ -779,6 +803,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
             if j == n - 1 {
                 // The end curve was not met: the end speed is out of reach.
                 extremals.push(cur);
+                let c = w.cut(j - 1, x[j - 1]);
                 let row =
                     if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[(j - 1) * w.m + c.kmax]))) };
                 return Err(fail(
