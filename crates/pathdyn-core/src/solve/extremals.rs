@@ -94,6 +94,12 @@ pub const KINK_RATIO: f64 = 0.5;
 /// slope by O(d x'') while a kink changes it by O(1) in u's units.
 pub const KINK_U_FRACTION: f64 = 0.05;
 
+/// Where rounding stalls Newton's method a few ulps outside the exact MVC
+/// vertex (`f` a few ulps below 0 and the step rounding to nothing), it moves
+/// on by this many ulps of x: a relative change of ~1e-15, well inside
+/// [`ON_MVC_REL`].
+const NEWTON_ULPS: f64 = 4.0;
+
 /// Which side of the polygons an extremal runs on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ExtremalKind {
@@ -354,10 +360,10 @@ impl<'a> Work<'a> {
                     }
                     continue;
                 }
-                let (l, h, ls, hs) = if b > 0.0 {
-                    ((lo - g) / b, (hi - g) / b, Side::Lower, Side::Upper)
+                let (l, h, ls) = if b > 0.0 {
+                    ((lo - g) / b, (hi - g) / b, Side::Lower)
                 } else {
-                    ((hi - g) / b, (lo - g) / b, Side::Upper, Side::Lower)
+                    ((hi - g) / b, (lo - g) / b, Side::Upper)
                 };
                 if l > xa {
                     xa = l;
@@ -367,7 +373,6 @@ impl<'a> Work<'a> {
                 if h < xb {
                     xb = h;
                     kb = k;
-                    let _ = hs;
                 }
                 continue;
             }
@@ -460,7 +465,7 @@ impl<'a> Work<'a> {
             let mut x1 = x - fx / sigma;
             // Rounding can leave f a few ulps below 0 at the exact vertex:
             // step on by a few ulps (the vertex is then within ON_MVC_REL).
-            let ulp = 4.0 * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
+            let ulp = NEWTON_ULPS * f64::EPSILON * x.abs().max(f64::MIN_POSITIVE);
             if !rising && x1 >= x {
                 x1 = x - ulp;
             }
