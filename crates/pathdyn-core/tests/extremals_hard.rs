@@ -333,3 +333,36 @@ fn very_fine_grids_take_linear_time() {
     eprintln!("N = 1e4: {:.3} ms, N = 1e5: {:.3} ms", a * 1e3, b * 1e3);
     assert!(b < 40.0 * a, "10x the points took {:.1}x the time", b / a);
 }
+
+#[test]
+fn tangent_switching_points_where_the_mvc_slope_returns_to_the_vertex_acceleration() {
+    // Rows |u + beta(s) x| <= 1 and |u| <= A: the MVC is (1 + A) / beta, at
+    // its vertex u = -A. With (1 + A) / beta = 1.2 + 0.5 cos(2 s) the slope
+    // -sin(2 s) is below -A (a sink) while sin(2 s) > A and comes back to -A
+    // at s_k = (pi - asin(A)) / 2 + k pi: the tangent switching points.
+    let a_max = 0.3;
+    let n = 3000;
+    let len = 8.0;
+    let s = grid(n, len);
+    let mvc = |s: f64| 1.2 + 0.5 * (2.0 * s).cos();
+    let mut cs = ConstraintSet::new(s.clone());
+    cs.push_row(tag(0, Limit::Torque), |i| (1.0, (1.0 + a_max) / mvc(s[i]), 0.0, -1.0, 1.0));
+    cs.push_row(tag(0, Limit::Acceleration), |_| (1.0, 0.0, 0.0, -a_max, a_max));
+    let sol = solve(&cs, 0.0, 0.0).unwrap();
+    check(&cs, &sol);
+    for (i, &si) in s.iter().enumerate() {
+        assert!((sol.mvc_x[i] - mvc(si)).abs() < 1e-12 * mvc(si), "MVC at {si}");
+    }
+    let d = len / (n - 1) as f64;
+    let predicted: Vec<f64> =
+        (0..3).map(|k| (std::f64::consts::PI - a_max.asin()) / 2.0 + k as f64 * std::f64::consts::PI).collect();
+    eprintln!("tangent case: {:?}, predicted {predicted:?}", sol.switch_points);
+    assert!(!sol.switch_points.is_empty());
+    for p in &sol.switch_points {
+        assert_eq!(p.kind, SwitchKind::Tangent, "{p:?}");
+        assert!(predicted.iter().any(|&q| (p.s - q).abs() <= 3.0 * d), "{p:?} vs {predicted:?}");
+    }
+    let tr = duration(&cs.s, &greedy(&cs, 0.0, 0.0, 10.0));
+    let t = sol.profile.duration();
+    assert!((t - tr).abs() / tr < 1e-6, "{t} vs {tr}");
+}
