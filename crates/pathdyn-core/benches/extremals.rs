@@ -10,7 +10,7 @@ use pathdyn_core::solve::extremals::solve;
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
 use std::hint::black_box;
 
-/// A 7-joint path of length 2 m with N points and 30 rows per point.
+/// A 7-joint path of length 2 m with N points and 23 rows per point.
 pub fn problem(n: usize) -> ConstraintSet {
     let len = 2.0;
     let s: Vec<f64> = (0..n).map(|i| len * i as f64 / (n - 1) as f64).collect();
