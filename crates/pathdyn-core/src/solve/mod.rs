@@ -15,6 +15,7 @@
 //! and torques; [`check`] checks any profile against the limits.
 
 pub mod check;
+pub mod extremals;
 pub mod motion;
 pub mod profile;
 
