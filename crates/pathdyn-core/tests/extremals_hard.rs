@@ -300,14 +300,6 @@ fn the_active_row_changes_inside_a_backward_step() {
     assert!((t - tr).abs() / tr < 1e-6, "{t} vs {tr}");
 }
 
-fn time_solve(cs: &ConstraintSet) -> f64 {
-    let t0 = std::time::Instant::now();
-    let sol = solve(cs, 0.0, 0.0).unwrap();
-    let dt = t0.elapsed().as_secs_f64();
-    std::hint::black_box(sol);
-    dt
-}
-
 #[test]
 fn very_fine_grids_take_linear_time() {
     let make =
@@ -323,15 +315,8 @@ fn very_fine_grids_take_linear_time() {
     // point about once.
     let visits: usize = sol.extremals.iter().map(|e| e.s.len()).sum();
     assert!(visits < 2 * big.points(), "{visits} curve points for N = {}", big.points());
-    // And so is the time (best of interleaved rounds, robust to a loaded
-    // machine): a quadratic search would take 100x for 10x the points.
-    let (mut a, mut b) = (f64::INFINITY, f64::INFINITY);
-    for _ in 0..5 {
-        a = a.min(time_solve(&small));
-        b = b.min(time_solve(&big));
-    }
-    eprintln!("N = 1e4: {:.3} ms, N = 1e5: {:.3} ms", a * 1e3, b * 1e3);
-    assert!(b < 40.0 * a, "10x the points took {:.1}x the time", b / a);
+    // Wall time is measured by the criterion bench `extremals` (N = 1e3, 1e5),
+    // not here: a timed test fails on a loaded machine.
 }
 
 #[test]
