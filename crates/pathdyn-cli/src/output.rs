@@ -56,12 +56,32 @@ pub struct ResultJson {
     pub qdd: Vec<Vec<f64>>,
     /// Driving torques [N][n].
     pub torque: Vec<Vec<f64>>,
-    /// Maximum path speed per grid point.
-    pub mvc: Vec<f64>,
+    /// Maximum path speed per grid point; null where no limit bounds it.
+    pub mvc: Vec<Option<f64>>,
     /// Switching points.
     pub switch_points: Vec<SwitchPointJson>,
+    /// Per grid point, the limit that is active (the row the motion rides
+    /// on), or null where none is (a boundary arc of a speed limit, x = 0).
+    #[serde(default)]
+    pub active: Vec<Option<EdgeJson>>,
+    /// The field of extremals in the (s, sd^2) plane (the seed's Fig. 11;
+    /// `extremals` method only).
+    #[serde(default)]
+    pub extremals: Vec<ExtremalJson>,
     /// Wall times.
     pub timings_ms: Timings,
+}
+
+/// One integrated extremal: a max-acceleration curve (integrated forward) or
+/// a min-acceleration curve (backward), as a polyline in (s, sd^2).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ExtremalJson {
+    /// `max` or `min`.
+    pub kind: String,
+    /// Path coordinate.
+    pub s: Vec<f64>,
+    /// sd^2 along it.
+    pub sd2: Vec<f64>,
 }
 
 /// The projected dynamics (spec: Coefficients), `tau = a sdd + b sd^2 + c`.

@@ -7,7 +7,17 @@
 //! `not_yet` call stands.
 
 use crate::cli::PlotKind;
-use crate::output::{CheckJson, CoefficientsJson, EdgeJson, PolygonJson, ResultJson, SpaceJson, SurfaceJson};
+use crate::output::{
+    CheckJson, CoefficientsJson, EdgeJson, ExtremalJson, PolygonJson, ResultJson, SpaceJson, SurfaceJson,
+    SwitchPointJson,
+};
+use crate::problem::Method;
+use pathdyn_core::pipeline::{Method as CoreMethod, Solved};
+use pathdyn_core::solve::extremals::ExtremalKind;
+use pathdyn_core::solve::motion::{motion, Motion};
+use pathdyn_core::space::mobility::max_velocity_curve;
+use pathdyn_core::space::polygon::PolygonBuilder;
+use std::collections::BTreeMap;
 use crate::problem::{PathSpec, Problem, ProblemError, ResolvedLimits, RobotSource};
 use crate::tables::SpeedProfile;
 use anyhow::Result;
@@ -212,24 +222,97 @@ pub fn coefficients(problem: &Problem) -> Result<CoefficientsJson> {
     })
 }
 
-/// `pathdyn solve`: the time-optimal motion.
-pub fn solve(problem: &Problem) -> Result<ResultJson> {
-    let mut clock = Stopwatch::start();
-    let (_chain, _limits) = robot(problem)?;
-    clock.lap("robot");
-    // Wire, in order: path (path::), joint path q(s) (ik::), projection a, b, c
-    // (projection::), constraint rows (space::constraints), MVC and the solver
-    // chosen by problem.method (solve::), an Infeasible mapped to
-    // InfeasibleError (exit 3); then fill ResultJson with timings from `clock`.
-    Err(not_yet("solve (path, IK, projection, mobility space, time-optimal solver)"))
+/// Everything `pathdyn solve` computes, for the JSON result and the plots.
+pub struct Solution {
+    /// Robot, coefficients, timings.
+    pub projected: Projected,
+    /// The constraint rows.
+    pub constraints: ConstraintSet,
+    /// The maximum velocity curve squared (polygons' MVC), `inf` where unbounded.
+    pub x_max: Vec<f64>,
+    /// The solver's output.
+    pub solved: Solved,
+    /// The motion along it.
+    pub motion: Motion,
 }
 
-/// A triangle mesh of the mobility space's surface, in (u, x, s).
-pub struct Mesh {
-    /// Vertices.
-    pub vertices: Vec<[f64; 3]>,
-    /// Triangles as vertex indices.
-    pub triangles: Vec<[u32; 3]>,
+fn method(problem: &Problem) -> CoreMethod {
+    match problem.method {
+        Method::Extremals => CoreMethod::Extremals,
+        Method::Reachability => CoreMethod::Reachability,
+    }
+}
+
+/// All stages of `pathdyn solve`.
+pub fn solution(problem: &Problem) -> Result<Solution> {
+    let mut projected = project(problem)?;
+    let cs = constraints(&mut projected)?;
+    let mut x_max = Vec::new();
+    projected
+        .timings
+        .time("mvc", || max_velocity_curve(&cs, &mut PolygonBuilder::new(), &mut x_max))
+        .map_err(space_error)?;
+    let b = problem.boundary;
+    let solved = projected
+        .timings
+        .time("solve", || core_pipeline::solve_profile(&cs, method(problem), b.start_speed, b.end_speed))
+        .map_err(InfeasibleError)?;
+    let coulomb = limit_spec(&projected).coulomb;
+    let motion = projected.timings.time("motion", || motion(&projected.coeffs, &solved.profile, coulomb.as_deref()));
+    Ok(Solution { projected, constraints: cs, x_max, solved, motion })
+}
+
+/// `pathdyn solve`: the time-optimal motion.
+pub fn solve(problem: &Problem) -> Result<ResultJson> {
+    let clock = Stopwatch::start();
+    let sol = solution(problem)?;
+    let total = clock.total_ms();
+    Ok(result_json(&sol, total))
+}
+
+/// The result file of a solution.
+pub fn result_json(sol: &Solution, total_ms: f64) -> ResultJson {
+    let m = &sol.motion;
+    let cs = &sol.constraints;
+    let name = |a: &Option<(usize, Side)>| {
+        a.map(|(row, side)| EdgeJson { joint: cs.tags[row].joint, limit: cs.tags[row].limit_name(side) })
+    };
+    let mut stages: BTreeMap<String, f64> =
+        sol.projected.timings.stages.iter().map(|(k, v)| (k.to_string(), *v)).collect();
+    stages.retain(|_, v| v.is_finite());
+    ResultJson {
+        duration: m.duration,
+        s: m.s.clone(),
+        sd: m.sd.clone(),
+        sdd: m.sdd.clone(),
+        t: m.t.clone(),
+        q: m.q.to_nested(),
+        qd: m.qd.to_nested(),
+        qdd: m.qdd.to_nested(),
+        torque: m.torque.to_nested(),
+        mvc: sol.x_max.iter().map(|x| finite_or_none(x.sqrt())).collect(),
+        switch_points: sol
+            .solved
+            .switch_points
+            .iter()
+            .map(|p| SwitchPointJson { s: p.s, kind: p.kind.name().to_string() })
+            .collect(),
+        active: sol.solved.active.iter().map(name).collect(),
+        extremals: sol
+            .solved
+            .extremals
+            .iter()
+            .map(|e| ExtremalJson {
+                kind: match e.kind {
+                    ExtremalKind::Max => "max".into(),
+                    ExtremalKind::Min => "min".into(),
+                },
+                s: e.s.clone(),
+                sd2: e.x.clone(),
+            })
+            .collect(),
+        timings_ms: crate::output::Timings { total: total_ms, stages },
+    }
 }
 
 /// The problem's limits in the core's terms.

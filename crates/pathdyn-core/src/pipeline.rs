@@ -14,7 +14,9 @@ use crate::robot::builtin::VerticalArm;
 use crate::robot::kinematics::tip_jacobian;
 use crate::robot::Chain;
 use crate::space::rows::{acceleration_rows, tool_speed_row, torque_rows, velocity_rows, Friction, RowError};
-use crate::space::ConstraintSet;
+use crate::solve::extremals::Extremal;
+use crate::solve::{Infeasible, Profile, SwitchPoint};
+use crate::space::{ConstraintSet, Side};
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use std::time::Instant;
 
@@ -198,4 +200,41 @@ pub fn constraint_set(
         tool_speed_row(&mut cs, &norms, v)?;
     }
     Ok(cs)
+}
+
+/// Which time-optimal solver.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Method {
+    /// The seed's extremals and switching points (§5.2).
+    #[default]
+    Extremals,
+    /// Reachability analysis (TOPP-RA).
+    Reachability,
+}
+
+/// What a solver returns, in one shape for both.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Solved {
+    /// The time-optimal profile x = sd^2 on the grid.
+    pub profile: Profile,
+    /// Switching points (extremals only; empty for reachability).
+    pub switch_points: Vec<SwitchPoint>,
+    /// The field of extremals (extremals only).
+    pub extremals: Vec<Extremal>,
+    /// Per grid point, the row and side that is active, if any.
+    pub active: Vec<Option<(usize, Side)>>,
+}
+
+/// The time-optimal profile by the chosen method.
+pub fn solve_profile(cs: &ConstraintSet, method: Method, start_speed: f64, end_speed: f64) -> Result<Solved, Infeasible> {
+    match method {
+        Method::Extremals => {
+            let s = crate::solve::extremals::solve(cs, start_speed, end_speed)?;
+            Ok(Solved { profile: s.profile, switch_points: s.switch_points, extremals: s.extremals, active: s.active })
+        }
+        Method::Reachability => {
+            let s = crate::solve::reachability::solve(cs, start_speed, end_speed)?;
+            Ok(Solved { profile: s.profile, switch_points: Vec::new(), extremals: Vec::new(), active: s.active })
+        }
+    }
 }
