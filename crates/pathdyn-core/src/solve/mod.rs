@@ -11,6 +11,8 @@
 //! rows of point i must hold at `(u_i, x_i)` for `i < N-1`, and at the last
 //! point with `(u_{N-2}, x_{N-1})`.
 
+pub mod lp2;
 pub mod profile;
+pub mod reachability;
 
 pub use profile::{Infeasible, Profile, SwitchKind, SwitchPoint};

@@ -1,0 +1,678 @@
+//! Time-optimal motion by reachability analysis (TOPP-RA: H. Pham, Q.-C. Pham
+//! 2018, "A new approach to time-optimal path parameterization based on
+//! reachability analysis", IEEE T-RO 34(3)), on the rows of a
+//! [`ConstraintSet`] and with the discretisation of [`crate::solve`]:
+//! `x_i = sd^2` at the grid points, `u_i = (x_{i+1} - x_i) / delta_i` on
+//! interval i (`delta_i = s_{i+1} - s_i`), the rows of point i at
+//! `(u_i, x_i)` for `i < N-1` and the last point's rows at
+//! `(u_{N-2}, x_{N-1})`. (toppra's own variable is `sdd = u / 2`.)
+//!
+//! 1. Backward pass: the controllable sets `K_i = [x_min_i, x_max_i]`, the
+//!    speeds at point i from which the end `x_{N-1} = end_speed^2` can be
+//!    reached within all limits (the paper's Definition 3 and eq. (14)).
+//!    `K_{N-1} = {x_end}`; `K_i` is the projection on x of the polygon of
+//!    `(u, x)` that satisfies the rows of point i, `x >= 0`, and
+//!    `x + delta_i u` in `K_{i+1}`; for `i = N-2` also the rows of point N-1
+//!    at `(u, x_end)` (a range of u, computed once). Its two ends are two LPs
+//!    in two variables ([`super::lp2`]), warm-started from the constraints
+//!    active at stage i+1. Rows in x alone (speed limits) become the box
+//!    bounds of x, rows in neither variable a yes/no test.
+//! 2. Forward pass (the paper's Algorithm 1, greedy): from `x_0 = start^2`,
+//!    take at each stage the largest `u_i` such that the rows of point i hold
+//!    at `(u_i, x_i)` and `x_i + delta_i u_i` lies in `K_{i+1}`; that is a
+//!    minimum over the rows, O(m).
+//!
+//! Optimality. Time is decreasing in every `x_i`, so the greedy profile is
+//! time-optimal when it is the pointwise largest feasible profile. That holds
+//! when the largest reachable `x_{i+1}` does not decrease as `x_i` grows, i.e.
+//! when every row with `alpha != 0` has `delta_i beta / alpha <= 1` (the row
+//! written in `(x_i, x_{i+1})` has a non-negative slope). On a fine grid this
+//! is true except right next to a zero of alpha (the seed's zero-inertia
+//! points), where the greedy profile may lose O(delta) against the exact
+//! discrete optimum; the continuous-time limit is unaffected.
+//!
+//! Infeasibility names one row (joint and [`RowTag::limit_name`]):
+//! - an empty controllable set `K_i`: if the polygon of point i is empty by
+//!   itself, a row of the LP's infeasible subset, preferring one that fails
+//!   at rest (`u = 0, x = 0`, e.g. gravity beyond a torque limit), then one
+//!   in u (a dynamic limit); otherwise the polygon cannot reach `K_{i+1}`,
+//!   and the row that limits the largest (or smallest) `x_i + delta_i u_i`
+//!   on it is named: the limit that cannot accelerate (or brake) enough;
+//! - a start speed outside `K_0`: the speed limit of point 0 if that is what
+//!   it exceeds, else the row active at the end of `K_0` it lies beyond
+//!   (preferring rows in u); an end speed the last point's rows refuse: that
+//!   row.
+//!
+//! [`RowTag::limit_name`]: crate::space::RowTag::limit_name
+
+use super::lp2::{self, Constraint, HalfPlane, Outcome};
+use super::profile::{Infeasible, Profile};
+use crate::space::constraints::{ConstraintSet, Rows, Side};
+
+/// Relative slack for the yes/no tests this module makes itself (a row in
+/// neither variable, the start speed in `K_0`, a forward-pass range of u that
+/// is empty by rounding). The forward pass rebuilds from the rows, by other
+/// arithmetic, the same bounds the LPs met at a vertex, so it must accept
+/// 100x the LPs' [`lp2::FEAS_REL`]; still 10x below the 1e-9 to which the
+/// result is checked against every row.
+pub const SLACK_REL: f64 = 1e-10;
+
+/// A row counts as active in the chosen `u_i` (for
+/// [`ReachabilitySolution::active`]) when it is tight to this relative
+/// amount: the greedy choice puts `u_i` on a bound up to rounding, and a
+/// looser match (1e-9) only ever adds rows that are tight to print precision.
+pub const ACTIVE_REL: f64 = 1e-9;
+
+/// The result of [`solve`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct ReachabilitySolution {
+    /// The time-optimal profile `x_i = sd^2` on the constraint set's grid.
+    pub profile: Profile,
+    /// The controllable sets `(x_min_i, x_max_i)` (`x_max_i` may be `+inf`).
+    pub controllable: Vec<(f64, f64)>,
+    /// Per grid point, the row (index into `ConstraintSet::tags`, side) that
+    /// is tight in the chosen `u_i` (the last point: in `u_{N-2}`), or `None`
+    /// where only the controllable set ahead (e.g. a speed limit) fixes it.
+    pub active: Vec<Option<(usize, Side)>>,
+}
+
+/// Where an LP constraint of a stage comes from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Origin {
+    /// Row `k` of grid point `point`, on `side`.
+    Row { point: usize, k: usize, side: Side },
+    /// `x_i + delta_i u_i` within `K_{i+1}`.
+    Next,
+    /// `x >= 0`.
+    NonNegative,
+}
+
+/// The rows of point N-1 at `x = x_end`: a range of `u_{N-2}` with the rows that bound it.
+#[derive(Clone, Copy, Debug)]
+struct LastRange {
+    lo: f64,
+    hi: f64,
+    lo_org: Option<Origin>,
+    hi_org: Option<Origin>,
+}
+
+/// The scratch of one backward stage, reused for every stage.
+struct Stage {
+    /// Half-planes in (u, x): the rows of point i with alpha != 0, then the
+    /// two of `K_{i+1}`.
+    planes: Vec<HalfPlane>,
+    /// For each plane, its code: `2k` (row k, upper) / `2k+1` (row k,
+    /// lower), `2m` / `2m+1` for `K_{i+1}` above / below.
+    code: Vec<usize>,
+    /// Code -> plane index at the current stage (valid if `code[slot[c]] == c`).
+    slot: Vec<usize>,
+    /// Number of planes from rows (the ones before the two of `K_{i+1}`).
+    row_planes: usize,
+    /// Box of x from rows in x alone and `x >= 0`.
+    xlo: f64,
+    xhi: f64,
+    xlo_org: Origin,
+    xhi_org: Option<Origin>,
+}
+
+fn input_error(cs: &ConstraintSet, index: usize, limit: &str, reason: String) -> Infeasible {
+    Infeasible { s: cs.s.get(index).copied().unwrap_or(f64::NAN), index, joint: None, limit: limit.into(), reason }
+}
+
+/// The Infeasible for a named row (or a fallback name).
+fn closed(cs: &ConstraintSet, index: usize, row: Option<(usize, Side)>, fallback: &str, what: &str) -> Infeasible {
+    let s = cs.s[index];
+    match row {
+        Some((k, side)) => {
+            let tag = &cs.tags[k];
+            let limit = tag.limit_name(side);
+            let owner = match tag.joint {
+                Some(j) => format!("{limit} of joint {j}"),
+                None => limit.clone(),
+            };
+            Infeasible {
+                s,
+                index,
+                joint: tag.joint,
+                limit,
+                reason: format!("{what}; the limit that closes it: {owner}"),
+            }
+        }
+        None => Infeasible { s, index, joint: None, limit: fallback.into(), reason: what.into() },
+    }
+}
+
+/// True when row `k`'s `side` fails at rest (`u = 0, x = 0`) at its point.
+fn fails_at_rest(cs: &ConstraintSet, point: usize, k: usize, side: Side) -> bool {
+    let r = cs.rows(point);
+    match side {
+        Side::Upper => r.gamma[k] > r.hi[k],
+        Side::Lower => r.gamma[k] < r.lo[k],
+    }
+}
+
+/// Pick the row to name among LP constraints' origins: rows only; with
+/// `rest_first`, first one that fails at rest; then one with alpha != 0; then any.
+fn pick(cs: &ConstraintSet, cands: &[Option<Origin>], rest_first: bool) -> Option<(usize, Side)> {
+    let rows = || {
+        cands.iter().filter_map(|c| match c {
+            Some(Origin::Row { point, k, side }) => Some((*point, *k, *side)),
+            _ => None,
+        })
+    };
+    if rest_first {
+        if let Some((_, k, side)) = rows().find(|&(p, k, side)| fails_at_rest(cs, p, k, side)) {
+            return Some((k, side));
+        }
+    }
+    if let Some((_, k, side)) = rows().find(|&(p, k, _)| cs.rows(p).alpha[k] != 0.0) {
+        return Some((k, side));
+    }
+    rows().next().map(|(_, k, side)| (k, side))
+}
+
+/// True when `a > b` by more than [`SLACK_REL`] relative to `|a| + |b| + extra`.
+#[inline]
+fn exceeds(a: f64, b: f64, extra: f64) -> bool {
+    a > b && (b == f64::NEG_INFINITY || a == f64::INFINITY || a - b > SLACK_REL * (a.abs() + b.abs() + extra))
+}
+
+/// Row `k` of `rows` on `side` is tight at `(u, x)` to [`ACTIVE_REL`].
+fn tight(rows: &Rows, k: usize, side: Side, u: f64, x: f64) -> bool {
+    let bound = match side {
+        Side::Upper => rows.hi[k],
+        Side::Lower => rows.lo[k],
+    };
+    if !bound.is_finite() {
+        return false;
+    }
+    let v = rows.value(k, u, x);
+    let sc = (rows.alpha[k] * u).abs() + (rows.beta[k] * x).abs() + rows.gamma[k].abs() + bound.abs();
+    (v - bound).abs() <= ACTIVE_REL * sc
+}
+
+/// Bounds of u from row k at x (row with alpha != 0): `(upper, lower, side of upper, side of lower)`.
+#[inline]
+fn u_bounds(rows: &Rows, k: usize, x: f64) -> (f64, f64, Side, Side) {
+    let a = rows.alpha[k];
+    let r = rows.beta[k] * x + rows.gamma[k];
+    if a > 0.0 {
+        ((rows.hi[k] - r) / a, (rows.lo[k] - r) / a, Side::Upper, Side::Lower)
+    } else {
+        ((rows.lo[k] - r) / a, (rows.hi[k] - r) / a, Side::Lower, Side::Upper)
+    }
+}
+
+/// The scale of a u bound from row k at x, for slack tests: `(|bound| + |beta x| + |gamma|) / |alpha|`.
+#[inline]
+fn u_scale(rows: &Rows, k: usize, side: Side, x: f64) -> f64 {
+    let bound = match side {
+        Side::Upper => rows.hi[k],
+        Side::Lower => rows.lo[k],
+    };
+    (bound.abs() + (rows.beta[k] * x).abs() + rows.gamma[k].abs()) / rows.alpha[k].abs()
+}
+
+/// Check the input, so that nothing below can meet NaN or a bad grid.
+fn validate(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<(), Infeasible> {
+    let n = cs.points();
+    let m = cs.m();
+    if n < 2 {
+        return Err(input_error(cs, 0, "grid", format!("the grid has {n} point(s); at least 2 are needed")));
+    }
+    for i in 0..n - 1 {
+        let d = cs.s[i + 1] - cs.s[i];
+        if !(d > 0.0 && d.is_finite()) {
+            return Err(input_error(cs, i, "grid", format!("the grid is not strictly increasing at index {i}")));
+        }
+    }
+    for (name, v) in [("alpha", &cs.alpha), ("beta", &cs.beta), ("gamma", &cs.gamma), ("lo", &cs.lo), ("hi", &cs.hi)] {
+        if v.len() != n * m {
+            return Err(input_error(
+                cs,
+                0,
+                "constraint_set",
+                format!("{name} has {} entries, the grid and tags need {}", v.len(), n * m),
+            ));
+        }
+        let finite_needed = !matches!(name, "lo" | "hi");
+        if let Some(e) = v.iter().position(|x| x.is_nan() || (finite_needed && x.is_infinite())) {
+            return Err(input_error(
+                cs,
+                e / m.max(1),
+                "constraint_set",
+                format!("{name} of row {} is {}", e % m, v[e]),
+            ));
+        }
+    }
+    for (name, v) in [("start_speed", start_speed), ("end_speed", end_speed)] {
+        if !(v >= 0.0 && v.is_finite()) {
+            let index = if name == "start_speed" { 0 } else { n - 1 };
+            return Err(input_error(cs, index, name, format!("{name} must be finite and >= 0, got {v}")));
+        }
+    }
+    Ok(())
+}
+
+/// The rows of point N-1 at `x_end` as a range of `u_{N-2}`.
+fn last_range(cs: &ConstraintSet, x_end: f64) -> Result<LastRange, Infeasible> {
+    let n = cs.points();
+    let p = n - 1;
+    let rows = cs.rows(p);
+    let mut r = LastRange { lo: f64::NEG_INFINITY, hi: f64::INFINITY, lo_org: None, hi_org: None };
+    let what = |sd: f64| format!("the end speed {sd} is above what the limits at the end of the path allow");
+    for k in 0..rows.len() {
+        if rows.alpha[k] == 0.0 {
+            let v = rows.beta[k] * x_end + rows.gamma[k];
+            let extra = (rows.beta[k] * x_end).abs();
+            if exceeds(v, rows.hi[k], extra) {
+                return Err(closed(cs, p, Some((k, Side::Upper)), "", &what(x_end.sqrt())));
+            }
+            if exceeds(rows.lo[k], v, extra) {
+                return Err(closed(cs, p, Some((k, Side::Lower)), "", &what(x_end.sqrt())));
+            }
+            continue;
+        }
+        let (ub, lb, su, sl) = u_bounds(&rows, k, x_end);
+        if ub < r.hi {
+            r.hi = ub;
+            r.hi_org = Some(Origin::Row { point: p, k, side: su });
+        }
+        if lb > r.lo {
+            r.lo = lb;
+            r.lo_org = Some(Origin::Row { point: p, k, side: sl });
+        }
+    }
+    if r.lo > r.hi {
+        let sc = |o: Option<Origin>| match o {
+            Some(Origin::Row { k, side, .. }) => u_scale(&rows, k, side, x_end),
+            _ => 0.0,
+        };
+        if r.lo - r.hi > SLACK_REL * (sc(r.lo_org) + sc(r.hi_org)) {
+            let who = pick(cs, &[r.hi_org, r.lo_org], true);
+            return Err(closed(cs, p, who, "", &what(x_end.sqrt())));
+        }
+        let mid = 0.5 * (r.lo + r.hi);
+        (r.lo, r.hi) = (mid, mid);
+    }
+    Ok(r)
+}
+
+impl Stage {
+    fn new(m: usize) -> Self {
+        Stage {
+            planes: Vec::with_capacity(2 * m + 2),
+            code: Vec::with_capacity(2 * m + 2),
+            slot: vec![usize::MAX; 2 * m + 2],
+            row_planes: 0,
+            xlo: 0.0,
+            xhi: f64::INFINITY,
+            xlo_org: Origin::NonNegative,
+            xhi_org: None,
+        }
+    }
+
+    fn push(&mut self, h: HalfPlane, code: usize) {
+        self.slot[code] = self.planes.len();
+        self.planes.push(h);
+        self.code.push(code);
+    }
+
+    /// Fill with the rows of point i (in the order `perm`) and `K_{i+1}`.
+    fn build(&mut self, cs: &ConstraintSet, i: usize, perm: &[usize], next: (f64, f64)) -> Result<(), Infeasible> {
+        let rows = cs.rows(i);
+        let m = rows.len();
+        self.planes.clear();
+        self.code.clear();
+        self.xlo = 0.0;
+        self.xhi = f64::INFINITY;
+        self.xlo_org = Origin::NonNegative;
+        self.xhi_org = None;
+        for &k in perm {
+            let (a, b, g, l, h) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+            if a != 0.0 {
+                if h < f64::INFINITY {
+                    self.push(HalfPlane { a: [a, b], b: h - g }, 2 * k);
+                }
+                if l > f64::NEG_INFINITY {
+                    self.push(HalfPlane { a: [-a, -b], b: g - l }, 2 * k + 1);
+                }
+            } else if b != 0.0 {
+                let (xu, xl, su, sl) = if b > 0.0 {
+                    ((h - g) / b, (l - g) / b, Side::Upper, Side::Lower)
+                } else {
+                    ((l - g) / b, (h - g) / b, Side::Lower, Side::Upper)
+                };
+                if xu < self.xhi {
+                    self.xhi = xu;
+                    self.xhi_org = Some(Origin::Row { point: i, k, side: su });
+                }
+                if xl > self.xlo {
+                    self.xlo = xl;
+                    self.xlo_org = Origin::Row { point: i, k, side: sl };
+                }
+            } else {
+                let what = "this limit does not depend on the motion and is violated here";
+                if exceeds(g, h, 0.0) {
+                    return Err(closed(cs, i, Some((k, Side::Upper)), "", what));
+                }
+                if exceeds(l, g, 0.0) {
+                    return Err(closed(cs, i, Some((k, Side::Lower)), "", what));
+                }
+            }
+        }
+        self.row_planes = self.planes.len();
+        let delta = cs.s[i + 1] - cs.s[i];
+        if next.1 < f64::INFINITY {
+            self.push(HalfPlane { a: [delta, 1.0], b: next.1 }, 2 * m);
+        }
+        self.push(HalfPlane { a: [-delta, -1.0], b: -next.0 }, 2 * m + 1);
+        Ok(())
+    }
+
+    /// The current plane index of a code, if present.
+    fn index_of(&self, code: usize) -> Option<usize> {
+        let idx = *self.slot.get(code)?;
+        (idx < self.code.len() && self.code[idx] == code).then_some(idx)
+    }
+
+    /// Origin of an LP constraint at stage i.
+    fn origin(&self, i: usize, m: usize, c: Option<Constraint>, last: Option<&LastRange>) -> Option<Origin> {
+        match c? {
+            Constraint::Plane(idx) => {
+                let code = self.code[idx];
+                if code >= 2 * m {
+                    Some(Origin::Next)
+                } else {
+                    let side = if code % 2 == 0 { Side::Upper } else { Side::Lower };
+                    Some(Origin::Row { point: i, k: code / 2, side })
+                }
+            }
+            Constraint::Lower(0) => last.and_then(|l| l.lo_org),
+            Constraint::Upper(0) => last.and_then(|l| l.hi_org),
+            Constraint::Lower(_) => Some(self.xlo_org),
+            Constraint::Upper(_) => self.xhi_org,
+        }
+    }
+}
+
+/// Codes of the planes active at an LP optimum (for the next stage's warm start).
+fn warm_codes(stage: &Stage, active: &[Option<Constraint>; 2]) -> [usize; 2] {
+    let mut w = [usize::MAX; 2];
+    for (slot, a) in w.iter_mut().zip(active) {
+        if let Some(Constraint::Plane(idx)) = a {
+            *slot = stage.code[*idx];
+        }
+    }
+    w
+}
+
+/// Why `K_i` is empty, as an [`Infeasible`].
+fn diagnose(
+    cs: &ConstraintSet,
+    i: usize,
+    stage: &Stage,
+    bounds: ([f64; 2], [f64; 2]),
+    next: (f64, f64),
+    conflict: &[Option<Constraint>; 3],
+    last: Option<&LastRange>,
+) -> Infeasible {
+    let m = cs.m();
+    let (lower, upper) = bounds;
+    let own = &stage.planes[..stage.row_planes];
+    let origins = |cs3: &[Option<Constraint>]| -> [Option<Origin>; 3] {
+        let mut o = [None; 3];
+        for (dst, c) in o.iter_mut().zip(cs3) {
+            *dst = stage.origin(i, m, *c, last);
+        }
+        o
+    };
+    match lp2::maximise([0.0, 1.0], own, lower, upper, &[]) {
+        Outcome::Infeasible { conflict } => {
+            let who = pick(cs, &origins(&conflict), true);
+            return closed(cs, i, who, "polygon", "no motion satisfies all limits at this point");
+        }
+        Outcome::Optimal { .. } | Outcome::Unbounded => {}
+    }
+    let delta = cs.s[i + 1] - cs.s[i];
+    let c = [delta, 1.0];
+    if let Outcome::Optimal { p, active } = lp2::maximise(c, own, lower, upper, &[]) {
+        let reach = p[1] + delta * p[0];
+        if reach < next.0 {
+            let who = pick(cs, &origins(&active), false);
+            let what = format!(
+                "the speed cannot grow enough here to reach sd = {} at the next point, the least from which the end can be reached",
+                next.0.sqrt()
+            );
+            return closed(cs, i, who, "controllable_set", &what);
+        }
+    }
+    if let Outcome::Optimal { p, active } = lp2::minimise(c, own, lower, upper, &[]) {
+        let reach = p[1] + delta * p[0];
+        if reach > next.1 {
+            let who = pick(cs, &origins(&active), false);
+            let what = format!(
+                "the speed cannot drop enough here to reach sd = {} at the next point, the most from which the end can be reached",
+                next.1.sqrt()
+            );
+            return closed(cs, i, who, "controllable_set", &what);
+        }
+    }
+    let who = pick(cs, &origins(conflict), true);
+    closed(cs, i, who, "controllable_set", "no speed at this point leads to the end of the path within the limits")
+}
+
+/// A fixed-seed shuffle of `0..m` (SplitMix64), the order in which a stage
+/// hands its rows to the LP: Seidel's expected O(m) needs an order that is not
+/// adversarial, and a fixed seed keeps the solver deterministic.
+fn shuffled(m: usize) -> Vec<usize> {
+    let mut perm: Vec<usize> = (0..m).collect();
+    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
+    for i in (1..m).rev() {
+        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = state;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        perm.swap(i, (z % (i as u64 + 1)) as usize);
+    }
+    perm
+}
+
+/// The time-optimal profile through the rows of `cs`, from path speed
+/// `start_speed` at the first grid point to `end_speed` at the last (both
+/// sd, >= 0). See the module documentation for the method; the error names
+/// where and by which row the way closes (invalid input is reported the
+/// same way, with `limit` `grid`, `constraint_set`, `start_speed` or
+/// `end_speed`).
+pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<ReachabilitySolution, Infeasible> {
+    validate(cs, start_speed, end_speed)?;
+    let n = cs.points();
+    let m = cs.m();
+    let x_start = start_speed * start_speed;
+    let x_end = end_speed * end_speed;
+    let last = last_range(cs, x_end)?;
+    let perm = shuffled(m);
+
+    // Backward pass.
+    let mut kset = vec![(0.0, 0.0); n];
+    kset[n - 1] = (x_end, x_end);
+    let mut stage = Stage::new(m);
+    let mut warm_max = [usize::MAX; 2];
+    let mut warm_min = [usize::MAX; 2];
+    let mut first_active = ([None; 2], [None; 2]);
+    for i in (0..n - 1).rev() {
+        let next = kset[i + 1];
+        stage.build(cs, i, &perm, next)?;
+        let last_here = (i == n - 2).then_some(&last);
+        let (ulo, uhi) = last_here.map_or((f64::NEG_INFINITY, f64::INFINITY), |l| (l.lo, l.hi));
+        let bounds = ([ulo, stage.xlo], [uhi, stage.xhi]);
+        let mut warm = [usize::MAX; 2];
+        let mut nw = 0;
+        for &c in &warm_max {
+            if let Some(idx) = (c != usize::MAX).then(|| stage.index_of(c)).flatten() {
+                warm[nw] = idx;
+                nw += 1;
+            }
+        }
+        let hi = match lp2::maximise([0.0, 1.0], &stage.planes, bounds.0, bounds.1, &warm[..nw]) {
+            Outcome::Optimal { p, active } => {
+                warm_max = warm_codes(&stage, &active);
+                if i == 0 {
+                    first_active.0 = active;
+                }
+                p[1]
+            }
+            Outcome::Unbounded => {
+                warm_max = [usize::MAX; 2];
+                f64::INFINITY
+            }
+            Outcome::Infeasible { conflict } => {
+                return Err(diagnose(cs, i, &stage, bounds, next, &conflict, last_here));
+            }
+        };
+        nw = 0;
+        for &c in &warm_min {
+            if let Some(idx) = (c != usize::MAX).then(|| stage.index_of(c)).flatten() {
+                warm[nw] = idx;
+                nw += 1;
+            }
+        }
+        let lo = match lp2::minimise([0.0, 1.0], &stage.planes, bounds.0, bounds.1, &warm[..nw]) {
+            Outcome::Optimal { p, active } => {
+                warm_min = warm_codes(&stage, &active);
+                if i == 0 {
+                    first_active.1 = active;
+                }
+                p[1]
+            }
+            // x >= 0 bounds it below; kept for completeness.
+            Outcome::Unbounded => stage.xlo,
+            Outcome::Infeasible { conflict } => {
+                return Err(diagnose(cs, i, &stage, bounds, next, &conflict, last_here));
+            }
+        };
+        kset[i] = if lo <= hi { (lo, hi) } else { (0.5 * (lo + hi), 0.5 * (lo + hi)) };
+    }
+
+    // The start speed must lie in K_0 (stage 0 is still in `stage`).
+    let last0 = (n == 2).then_some(&last);
+    let (k0lo, k0hi) = kset[0];
+    if exceeds(x_start, k0hi, 0.0) {
+        let who = if exceeds(x_start, stage.xhi, 0.0) {
+            pick(cs, &[stage.xhi_org], false)
+        } else {
+            let a = first_active.0;
+            pick(cs, &[stage.origin(0, m, a[0], last0), stage.origin(0, m, a[1], last0)], false)
+        };
+        let what = format!(
+            "the start speed {start_speed} is above {}, the most from which the path can be followed",
+            k0hi.sqrt()
+        );
+        return Err(closed(cs, 0, who, "start_speed", &what));
+    }
+    if exceeds(k0lo, x_start, 0.0) {
+        let who = if exceeds(stage.xlo, x_start, 0.0) {
+            pick(cs, &[Some(stage.xlo_org)], false)
+        } else {
+            let a = first_active.1;
+            pick(cs, &[stage.origin(0, m, a[0], last0), stage.origin(0, m, a[1], last0)], false)
+        };
+        let what = format!(
+            "the start speed {start_speed} is below {}, the least from which the end speed can be reached",
+            k0lo.sqrt()
+        );
+        return Err(closed(cs, 0, who, "start_speed", &what));
+    }
+
+    // Forward pass.
+    let mut x = vec![0.0; n];
+    let mut active = vec![None; n];
+    x[0] = x_start;
+    for i in 0..n - 1 {
+        let rows = cs.rows(i);
+        let delta = cs.s[i + 1] - cs.s[i];
+        let xi = x[i];
+        let (klo, khi) = kset[i + 1];
+        // Sources: None = K_{i+1}, Some((true, k, side)) = row of point i, Some((false, ..)) = row of point N-1.
+        let mut uh = (khi - xi) / delta;
+        let mut ul = (klo - xi) / delta;
+        let mut uh_src: Option<(bool, usize, Side)> = None;
+        let mut ul_src: Option<(bool, usize, Side)> = None;
+        if i == n - 2 {
+            if last.hi < uh {
+                uh = last.hi;
+                if let Some(Origin::Row { k, side, .. }) = last.hi_org {
+                    uh_src = Some((false, k, side));
+                }
+            }
+            if last.lo > ul {
+                ul = last.lo;
+                if let Some(Origin::Row { k, side, .. }) = last.lo_org {
+                    ul_src = Some((false, k, side));
+                }
+            }
+        }
+        for k in 0..m {
+            if rows.alpha[k] == 0.0 {
+                continue;
+            }
+            let (ub, lb, su, sl) = u_bounds(&rows, k, xi);
+            if ub < uh {
+                uh = ub;
+                uh_src = Some((true, k, su));
+            }
+            if lb > ul {
+                ul = lb;
+                ul_src = Some((true, k, sl));
+            }
+        }
+        if uh == f64::INFINITY {
+            return Err(closed(
+                cs,
+                i,
+                None,
+                "unbounded",
+                "no limit bounds the path speed or acceleration here: the motion could be arbitrarily fast",
+            ));
+        }
+        let u = if ul <= uh {
+            uh
+        } else {
+            let last_rows = cs.rows(n - 1);
+            // The scale of a bound: its row's terms, or those of `x_i + delta u` against K_{i+1}.
+            let sc = |src: Option<(bool, usize, Side)>, kb: f64| match src {
+                Some((true, k, side)) => u_scale(&rows, k, side, xi),
+                Some((false, k, side)) => u_scale(&last_rows, k, side, x_end),
+                None => (kb.abs() + xi.abs()) / delta,
+            };
+            if ul - uh > SLACK_REL * (sc(ul_src, klo) + sc(uh_src, khi)) {
+                let who = [ul_src, uh_src].into_iter().flatten().next().map(|(_, k, side)| (k, side));
+                return Err(closed(
+                    cs,
+                    i,
+                    who,
+                    "controllable_set",
+                    "rounding left the forward pass without an admissible acceleration (numerically degenerate limits)",
+                ));
+            }
+            0.5 * (ul + uh)
+        };
+        x[i + 1] = (xi + delta * u).clamp(klo, khi);
+        let u_eff = (x[i + 1] - xi) / delta;
+        active[i] = match (uh_src, ul_src) {
+            (Some((true, k, side)), _) => Some((k, side)),
+            (_, Some((true, k, side))) if tight(&rows, k, side, u_eff, xi) => Some((k, side)),
+            _ => None,
+        };
+        if i == n - 2 {
+            let lr = cs.rows(n - 1);
+            active[n - 1] = [last.hi_org, last.lo_org].into_iter().flatten().find_map(|o| match o {
+                Origin::Row { k, side, .. } if tight(&lr, k, side, u_eff, x[n - 1]) => Some((k, side)),
+                _ => None,
+            });
+        }
+    }
+
+    Ok(ReachabilitySolution { profile: Profile { s: cs.s.clone(), x }, controllable: kset, active })
+}
