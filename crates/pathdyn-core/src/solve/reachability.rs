@@ -594,37 +594,44 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
         let delta = cs.s[i + 1] - cs.s[i];
         let xi = x[i];
         let (klo, khi) = kset[i + 1];
+        // The rows of point i first (kept apart for `active`), then K_{i+1}
+        // and, at the last interval, the rows of point N-1.
         // Sources: None = K_{i+1}, Some((true, k, side)) = row of point i, Some((false, ..)) = row of point N-1.
-        let mut uh = (khi - xi) / delta;
-        let mut ul = (klo - xi) / delta;
-        let mut uh_src: Option<(bool, usize, Side)> = None;
-        let mut ul_src: Option<(bool, usize, Side)> = None;
-        if i == n - 2 {
-            if last.hi < uh {
-                uh = last.hi;
-                if let Some(Origin::Row { k, side, .. }) = last.hi_org {
-                    uh_src = Some((false, k, side));
-                }
-            }
-            if last.lo > ul {
-                ul = last.lo;
-                if let Some(Origin::Row { k, side, .. }) = last.lo_org {
-                    ul_src = Some((false, k, side));
-                }
-            }
-        }
+        let mut row_hi = (f64::INFINITY, None::<(usize, Side)>);
+        let mut row_lo = (f64::NEG_INFINITY, None::<(usize, Side)>);
         for k in 0..m {
             if rows.alpha[k] == 0.0 {
                 continue;
             }
             let (ub, lb, su, sl) = u_bounds(&rows, k, xi);
-            if ub < uh {
-                uh = ub;
-                uh_src = Some((true, k, su));
+            if ub < row_hi.0 {
+                row_hi = (ub, Some((k, su)));
             }
-            if lb > ul {
-                ul = lb;
-                ul_src = Some((true, k, sl));
+            if lb > row_lo.0 {
+                row_lo = (lb, Some((k, sl)));
+            }
+        }
+        let mut uh = row_hi.0;
+        let mut ul = row_lo.0;
+        let mut uh_src = row_hi.1.map(|(k, s)| (true, k, s));
+        let mut ul_src = row_lo.1.map(|(k, s)| (true, k, s));
+        let (kuh, kul) = ((khi - xi) / delta, (klo - xi) / delta);
+        if kuh < uh {
+            (uh, uh_src) = (kuh, None);
+        }
+        if kul > ul {
+            (ul, ul_src) = (kul, None);
+        }
+        if i == n - 2 {
+            let org = |o: Option<Origin>| match o {
+                Some(Origin::Row { k, side, .. }) => Some((false, k, side)),
+                _ => None,
+            };
+            if last.hi < uh {
+                (uh, uh_src) = (last.hi, org(last.hi_org));
+            }
+            if last.lo > ul {
+                (ul, ul_src) = (last.lo, org(last.lo_org));
             }
         }
         if uh == f64::INFINITY {
@@ -660,10 +667,12 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
         };
         x[i + 1] = (xi + delta * u).clamp(klo, khi);
         let u_eff = (x[i + 1] - xi) / delta;
-        active[i] = match (uh_src, ul_src) {
-            (Some((true, k, side)), _) => Some((k, side)),
-            (_, Some((true, k, side))) if tight(&rows, k, side, u_eff, xi) => Some((k, side)),
-            _ => None,
+        // The row that fixes u_i: the greedy maximum if a row of point i
+        // gives it, else a row of point i that is tight all the same (on a
+        // braking arc the lower bound meets the controllable set's).
+        active[i] = match uh_src {
+            Some((true, k, side)) => Some((k, side)),
+            _ => [row_lo.1, row_hi.1].into_iter().flatten().find(|&(k, side)| tight(&rows, k, side, u_eff, xi)),
         };
         if i == n - 2 {
             let lr = cs.rows(n - 1);
