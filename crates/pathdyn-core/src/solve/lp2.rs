@@ -121,25 +121,29 @@ fn scale(a: [f64; 2], p: [f64; 2], b: f64) -> f64 {
     (a[0] * p[0]).abs() + (a[1] * p[1]).abs() + b.abs()
 }
 
-/// The current point, kept as `p0 + t d` (a corner of the box has `d = 0`).
-/// A point far out on a line (on the artificial box) is not representable
-/// to the precision its line's neighbours need: evaluating a constraint
-/// parallel to that line at the rounded point would cancel catastrophically.
-/// In this form the parallel part `t (a . d)` is exactly zero.
+/// The current point `p`, also kept as `p0 + t d` (a corner of the box has
+/// `d = 0`) when it rests on the artificial box (`far`). A point far out on
+/// a line is not representable to the precision its line's neighbours need:
+/// evaluating a constraint parallel to that line at the rounded point would
+/// cancel catastrophically. In the `p0 + t d` form the parallel part
+/// `t (a . d)` is exactly zero. Points off the artificial box are evaluated
+/// directly.
 #[derive(Clone, Copy, Debug)]
 struct Pt {
+    p: [f64; 2],
     p0: [f64; 2],
     d: [f64; 2],
     t: f64,
+    far: bool,
 }
 
 impl Pt {
-    fn corner(p: [f64; 2]) -> Self {
-        Pt { p0: p, d: [0.0, 0.0], t: 0.0 }
+    fn corner(p: [f64; 2], far: bool) -> Self {
+        Pt { p, p0: p, d: [0.0, 0.0], t: 0.0, far }
     }
 
-    fn get(&self) -> [f64; 2] {
-        [self.p0[0] + self.t * self.d[0], self.p0[1] + self.t * self.d[1]]
+    fn on_line(p0: [f64; 2], d: [f64; 2], t: f64, far: bool) -> Self {
+        Pt { p: [p0[0] + t * d[0], p0[1] + t * d[1]], p0, d, t, far }
     }
 }
 
@@ -157,6 +161,13 @@ fn along(a: [f64; 2], d: [f64; 2]) -> f64 {
 /// True when `a . p <= b` fails by more than [`FEAS_REL`] relative.
 #[inline]
 fn violates(h: &HalfPlane, p: &Pt) -> bool {
+    if !p.far {
+        let r = h.a[0] * p.p[0] + h.a[1] * p.p[1] - h.b;
+        if r <= 0.0 {
+            return false;
+        }
+        return h.b == f64::NEG_INFINITY || r > FEAS_REL * scale(h.a, p.p, h.b);
+    }
     let base = h.a[0] * p.p0[0] + h.a[1] * p.p0[1];
     let moved = if p.t == 0.0 { 0.0 } else { p.t * along(h.a, p.d) };
     let r = base + moved - h.b;
@@ -237,24 +248,40 @@ pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
     if active[0].is_none() {
         active.swap(0, 1);
     }
-    let mut v = Pt::corner(corner);
+    let far = active.iter().any(|a| *a == Some(Id::Artificial));
+    let mut v = Pt::corner(corner, far);
 
     let n = planes.len();
-    for (pos, k) in order(first, n).enumerate() {
-        let h = &planes[k];
-        if !violates(h, &v) {
-            continue;
-        }
-        match on_line(c, planes, k, order(first, n).take(pos), &lo, &hi, &lo_id, &hi_id) {
-            Ok((p, g)) => {
-                v = p;
-                active = [Some(Id::Real(Constraint::Plane(k))), g];
+    // The order: `first`, then the rest in slice order. The check is inline;
+    // only a violated half-plane calls the (rarer, longer) line LP.
+    let mut pos = 0;
+    macro_rules! visit {
+        ($k:expr) => {{
+            let k = $k;
+            if violates(&planes[k], &v) {
+                match on_line(c, planes, k, order(first, n).take(pos), &lo, &hi, &lo_id, &hi_id) {
+                    Ok((p, g)) => {
+                        v = p;
+                        active = [Some(Id::Real(Constraint::Plane(k))), g];
+                    }
+                    Err(conflict) => return Outcome::Infeasible { conflict },
+                }
             }
-            Err(conflict) => return Outcome::Infeasible { conflict },
+            pos += 1;
+        }};
+    }
+    for &k in first {
+        if k < n {
+            visit!(k);
+        }
+    }
+    for k in 0..n {
+        if !first.contains(&k) {
+            visit!(k);
         }
     }
 
-    let p = v.get();
+    let p = v.p;
     if active.iter().any(|a| *a == Some(Id::Artificial)) || !(p[0].is_finite() && p[1].is_finite()) {
         return Outcome::Unbounded;
     }
@@ -270,6 +297,7 @@ pub fn minimise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
 /// of that line that satisfies the box and the half-planes `prior`, with the
 /// constraint that bounds it (if any).
 #[allow(clippy::too_many_arguments)]
+#[inline(never)]
 fn on_line(
     c: [f64; 2],
     planes: &[HalfPlane],
@@ -291,7 +319,7 @@ fn on_line(
     // Line: p(t) = p0 + t d, p0 the point of the line nearest the origin.
     let d = [-a[1], a[0]];
     let p0 = [a[0] * h.b / nn, a[1] * h.b / nn];
-    let at = |t: f64| Pt { p0, d, t };
+    let at = |t: f64, far: bool| Pt::on_line(p0, d, t, far);
     let mut tlo = f64::NEG_INFINITY;
     let mut thi = f64::INFINITY;
     let mut tlo_id = Id::Artificial;
@@ -351,8 +379,8 @@ fn on_line(
         // Empty, or empty only by rounding: judge at the midpoint, in the
         // scale of the two constraints that cross.
         let t = 0.5 * (tlo + thi);
-        let pt = at(t);
-        let p = pt.get();
+        let pt = at(t, false);
+        let p = pt.p;
         let bad = |id: Id| match id {
             Id::Artificial => true,
             Id::Real(Constraint::Plane(gi)) => violates(&planes[gi], &pt),
@@ -380,7 +408,7 @@ fn on_line(
     } else {
         (tlo, Some(tlo_id))
     };
-    Ok((at(t), id))
+    Ok((at(t, id == Some(Id::Artificial)), id))
 }
 
 #[cfg(test)]

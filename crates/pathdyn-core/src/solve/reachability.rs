@@ -108,6 +108,8 @@ struct Stage {
     slot: Vec<usize>,
     /// Number of planes from rows (the ones before the two of `K_{i+1}`).
     row_planes: usize,
+    /// Every row holds exactly at rest, `(u, x) = (0, 0)`.
+    rest_ok: bool,
     /// Box of x from rows in x alone and `x >= 0`.
     xlo: f64,
     xhi: f64,
@@ -213,7 +215,8 @@ fn u_scale(rows: &Rows, k: usize, side: Side, x: f64) -> f64 {
     (bound.abs() + (rows.beta[k] * x).abs() + rows.gamma[k].abs()) / rows.alpha[k].abs()
 }
 
-/// Check the input, so that nothing below can meet NaN or a bad grid.
+/// Check the grid, the sizes and the speeds (the rows' numbers are checked
+/// where they are first read, so that the data is swept once).
 fn validate(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<(), Infeasible> {
     let n = cs.points();
     let m = cs.m();
@@ -235,15 +238,6 @@ fn validate(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<(), 
                 format!("{name} has {} entries, the grid and tags need {}", v.len(), n * m),
             ));
         }
-        let finite_needed = !matches!(name, "lo" | "hi");
-        if let Some(e) = v.iter().position(|x| x.is_nan() || (finite_needed && x.is_infinite())) {
-            return Err(input_error(
-                cs,
-                e / m.max(1),
-                "constraint_set",
-                format!("{name} of row {} is {}", e % m, v[e]),
-            ));
-        }
     }
     for (name, v) in [("start_speed", start_speed), ("end_speed", end_speed)] {
         if !(v >= 0.0 && v.is_finite()) {
@@ -254,6 +248,27 @@ fn validate(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<(), 
     Ok(())
 }
 
+/// A row whose numbers are unusable: NaN anywhere, or an infinite coefficient.
+#[inline]
+fn bad_row(rows: &Rows, k: usize) -> bool {
+    !(rows.alpha[k].is_finite() && rows.beta[k].is_finite() && rows.gamma[k].is_finite())
+        || rows.lo[k].is_nan()
+        || rows.hi[k].is_nan()
+}
+
+fn bad_row_error(cs: &ConstraintSet, i: usize, k: usize) -> Infeasible {
+    let r = cs.rows(i);
+    input_error(
+        cs,
+        i,
+        "constraint_set",
+        format!(
+            "row {k} at point {i} has unusable numbers: alpha {}, beta {}, gamma {}, lo {}, hi {}",
+            r.alpha[k], r.beta[k], r.gamma[k], r.lo[k], r.hi[k]
+        ),
+    )
+}
+
 /// The rows of point N-1 at `x_end` as a range of `u_{N-2}`.
 fn last_range(cs: &ConstraintSet, x_end: f64) -> Result<LastRange, Infeasible> {
     let n = cs.points();
@@ -262,6 +277,9 @@ fn last_range(cs: &ConstraintSet, x_end: f64) -> Result<LastRange, Infeasible> {
     let mut r = LastRange { lo: f64::NEG_INFINITY, hi: f64::INFINITY, lo_org: None, hi_org: None };
     let what = |sd: f64| format!("the end speed {sd} is above what the limits at the end of the path allow");
     for k in 0..rows.len() {
+        if bad_row(&rows, k) {
+            return Err(bad_row_error(cs, p, k));
+        }
         if rows.alpha[k] == 0.0 {
             let v = rows.beta[k] * x_end + rows.gamma[k];
             let extra = (rows.beta[k] * x_end).abs();
@@ -305,6 +323,7 @@ impl Stage {
             code: Vec::with_capacity(2 * m + 2),
             slot: vec![usize::MAX; 2 * m + 2],
             row_planes: 0,
+            rest_ok: true,
             xlo: 0.0,
             xhi: f64::INFINITY,
             xlo_org: Origin::NonNegative,
@@ -328,8 +347,13 @@ impl Stage {
         self.xhi = f64::INFINITY;
         self.xlo_org = Origin::NonNegative;
         self.xhi_org = None;
+        let mut rest_ok = true;
         for &k in perm {
+            if bad_row(&rows, k) {
+                return Err(bad_row_error(cs, i, k));
+            }
             let (a, b, g, l, h) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+            rest_ok &= l <= g && g <= h;
             if a != 0.0 {
                 if h < f64::INFINITY {
                     self.push(HalfPlane { a: [a, b], b: h - g }, 2 * k);
@@ -362,6 +386,7 @@ impl Stage {
             }
         }
         self.row_planes = self.planes.len();
+        self.rest_ok = rest_ok;
         let delta = cs.s[i + 1] - cs.s[i];
         if next.1 < f64::INFINITY {
             self.push(HalfPlane { a: [delta, 1.0], b: next.1 }, 2 * m);
@@ -531,6 +556,14 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
                 return Err(diagnose(cs, i, &stage, bounds, next, &conflict, last_here));
             }
         };
+        // Shortcut of the second LP: if standing still satisfies every row
+        // exactly and K_{i+1} reaches down to 0, then (u, x) = (0, 0) is
+        // feasible and x_min_i = 0.
+        let rest_feasible = stage.rest_ok && next.0 == 0.0 && ulo <= 0.0 && uhi >= 0.0;
+        if rest_feasible {
+            kset[i] = (0.0, hi);
+            continue;
+        }
         nw = 0;
         for &c in &warm_min {
             if let Some(idx) = (c != usize::MAX).then(|| stage.index_of(c)).flatten() {
@@ -597,20 +630,30 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
         // The rows of point i first (kept apart for `active`), then K_{i+1}
         // and, at the last interval, the rows of point N-1.
         // Sources: None = K_{i+1}, Some((true, k, side)) = row of point i, Some((false, ..)) = row of point N-1.
-        let mut row_hi = (f64::INFINITY, None::<(usize, Side)>);
-        let mut row_lo = (f64::NEG_INFINITY, None::<(usize, Side)>);
+        // Each bound is a fraction num / den with den = |alpha| > 0; they
+        // are compared cross-multiplied, so that the loop divides nowhere.
+        let (mut hn, mut hd, mut hk) = (f64::INFINITY, 1.0, None::<(usize, Side)>);
+        let (mut ln, mut ld, mut lk) = (f64::NEG_INFINITY, 1.0, None::<(usize, Side)>);
         for k in 0..m {
-            if rows.alpha[k] == 0.0 {
+            let a = rows.alpha[k];
+            if a == 0.0 {
                 continue;
             }
-            let (ub, lb, su, sl) = u_bounds(&rows, k, xi);
-            if ub < row_hi.0 {
-                row_hi = (ub, Some((k, su)));
+            let r = rows.beta[k] * xi + rows.gamma[k];
+            let (un, lnum, den, su, sl) = if a > 0.0 {
+                (rows.hi[k] - r, rows.lo[k] - r, a, Side::Upper, Side::Lower)
+            } else {
+                (r - rows.lo[k], r - rows.hi[k], -a, Side::Lower, Side::Upper)
+            };
+            if un * hd < hn * den {
+                (hn, hd, hk) = (un, den, Some((k, su)));
             }
-            if lb > row_lo.0 {
-                row_lo = (lb, Some((k, sl)));
+            if lnum * ld > ln * den {
+                (ln, ld, lk) = (lnum, den, Some((k, sl)));
             }
         }
+        let row_hi = (hn / hd, hk);
+        let row_lo = (ln / ld, lk);
         let mut uh = row_hi.0;
         let mut ul = row_lo.0;
         let mut uh_src = row_hi.1.map(|(k, s)| (true, k, s));
