@@ -122,7 +122,10 @@ fn vertices_small(planes: &[HalfPlane], lower: [f64; 2], upper: [f64; 2]) -> boo
     true
 }
 
-fn random_lp(rng: &mut Rng) -> ([f64; 2], Vec<HalfPlane>, [f64; 2], [f64; 2], Vec<usize>) {
+/// Objective, half-planes, lower and upper box bounds, warm-start indices.
+type Lp = ([f64; 2], Vec<HalfPlane>, [f64; 2], [f64; 2], Vec<usize>);
+
+fn random_lp(rng: &mut Rng) -> Lp {
     let n = rng.below(12);
     let mut planes: Vec<HalfPlane> = Vec::new();
     for _ in 0..n {

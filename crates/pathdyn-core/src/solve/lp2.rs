@@ -248,7 +248,7 @@ pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
     if active[0].is_none() {
         active.swap(0, 1);
     }
-    let far = active.iter().any(|a| *a == Some(Id::Artificial));
+    let far = active.contains(&Some(Id::Artificial));
     let mut v = Pt::corner(corner, far);
 
     let n = planes.len();
@@ -282,7 +282,7 @@ pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
     }
 
     let p = v.p;
-    if active.iter().any(|a| *a == Some(Id::Artificial)) || !(p[0].is_finite() && p[1].is_finite()) {
+    if active.contains(&Some(Id::Artificial)) || !(p[0].is_finite() && p[1].is_finite()) {
         return Outcome::Unbounded;
     }
     Outcome::Optimal { p, active: [active[0].and_then(Id::public), active[1].and_then(Id::public)] }

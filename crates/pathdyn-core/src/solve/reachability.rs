@@ -308,7 +308,7 @@ fn last_range(cs: &ConstraintSet, x_end: f64) -> Result<LastRange, Infeasible> {
         };
         if r.lo - r.hi > SLACK_REL * (sc(r.lo_org) + sc(r.hi_org)) {
             let who = pick(cs, &[r.hi_org, r.lo_org], true);
-            return Err(closed(cs, p, who, "", &what(x_end.sqrt())));
+            return Err(closed(cs, p, who, "end_speed", &what(x_end.sqrt())));
         }
         let mid = 0.5 * (r.lo + r.hi);
         (r.lo, r.hi) = (mid, mid);
