@@ -16,7 +16,9 @@
 
 pub mod check;
 pub mod extremals;
+pub mod lp2;
 pub mod motion;
 pub mod profile;
+pub mod reachability;
 
 pub use profile::{Infeasible, Profile, SwitchKind, SwitchPoint};
