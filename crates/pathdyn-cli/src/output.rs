@@ -198,18 +198,41 @@ pub fn to_json<T: Serialize>(value: &T) -> Result<Vec<u8>> {
     Ok(out)
 }
 
-/// Where serde_json put a `null` for a non-finite f64 (fields that may be
-/// null by the format, `joint`, are allowed).
+/// Fields whose value, or whose array items, may be null by the format:
+/// `joint` (a limit of no single joint), `active` (no limit active), and the
+/// curves that are unbounded where no limit binds (`mvc`, `x_max`) or
+/// undefined where a row's alpha is zero (`gamma`, `gamma_d`, `gamma_dd`).
+const NULLABLE: [&str; 7] = ["joint", "active", "mvc", "x_max", "gamma", "gamma_d", "gamma_dd"];
+
+/// Where serde_json put a `null` for a non-finite f64 (outside [`NULLABLE`]
+/// fields).
 fn first_null(v: &serde_json::Value, at: String) -> Option<String> {
+    first_null_in(v, at, false)
+}
+
+fn first_null_in(v: &serde_json::Value, at: String, nullable: bool) -> Option<String> {
     match v {
+        serde_json::Value::Null if nullable => None,
         serde_json::Value::Null => Some(at),
         serde_json::Value::Array(items) => {
-            items.iter().enumerate().find_map(|(i, x)| first_null(x, format!("{at}[{i}]")))
+            items.iter().enumerate().find_map(|(i, x)| first_null_in(x, format!("{at}[{i}]"), nullable))
         }
-        serde_json::Value::Object(map) => map
-            .iter()
-            .filter(|(k, x)| !(k.as_str() == "joint" && x.is_null()))
-            .find_map(|(k, x)| first_null(x, if at.is_empty() { k.clone() } else { format!("{at}.{k}") })),
+        serde_json::Value::Object(map) => map.iter().find_map(|(k, x)| {
+            let nullable = NULLABLE.contains(&k.as_str());
+            let at = if at.is_empty() { k.clone() } else { format!("{at}.{k}") };
+            match x {
+                // Items of a nullable array may be null; their own fields
+                // are checked as usual.
+                serde_json::Value::Array(items) if nullable => items.iter().enumerate().find_map(|(i, y)| {
+                    if y.is_null() {
+                        None
+                    } else {
+                        first_null_in(y, format!("{at}[{i}]"), false)
+                    }
+                }),
+                _ => first_null_in(x, at, nullable),
+            }
+        }),
         _ => None,
     }
 }

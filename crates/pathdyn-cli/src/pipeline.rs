@@ -12,12 +12,6 @@ use crate::output::{
     SwitchPointJson,
 };
 use crate::problem::Method;
-use pathdyn_core::pipeline::{Method as CoreMethod, Solved};
-use pathdyn_core::solve::extremals::ExtremalKind;
-use pathdyn_core::solve::motion::{motion, Motion};
-use pathdyn_core::space::mobility::max_velocity_curve;
-use pathdyn_core::space::polygon::PolygonBuilder;
-use std::collections::BTreeMap;
 use crate::problem::{PathSpec, Problem, ProblemError, ResolvedLimits, RobotSource};
 use crate::tables::SpeedProfile;
 use anyhow::Result;
@@ -25,13 +19,19 @@ use nalgebra::Vector3;
 use pathdyn_core::ik::{Derivatives, IkError, Task};
 use pathdyn_core::path::{CartesianPath, CartesianSamples, JointPath, PathError};
 use pathdyn_core::pipeline::{self as core_pipeline, LimitSpec, PathInput, PipelineError, Timings};
+use pathdyn_core::pipeline::{Method as CoreMethod, Solved};
 use pathdyn_core::projection::Coefficients;
 use pathdyn_core::robot::{urdf, Chain};
+use pathdyn_core::solve::extremals::ExtremalKind;
+use pathdyn_core::solve::motion::{motion, Motion};
 use pathdyn_core::solve::Infeasible;
+use pathdyn_core::space::mobility::max_velocity_curve;
 use pathdyn_core::space::mobility::{edge_name, MobilitySpace, SpaceError};
 use pathdyn_core::space::polygon::EdgeTag;
+use pathdyn_core::space::polygon::PolygonBuilder;
 use pathdyn_core::space::surface::{gamma_series, ruled_mesh};
 use pathdyn_core::space::{ConstraintSet, Side};
+use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 use std::time::Instant;
@@ -313,6 +313,14 @@ pub fn result_json(sol: &Solution, total_ms: f64) -> ResultJson {
             .collect(),
         timings_ms: crate::output::Timings { total: total_ms, stages },
     }
+}
+
+/// A triangle mesh of the mobility space's surface, in (s, x, u).
+pub struct Mesh {
+    /// Vertices.
+    pub vertices: Vec<[f64; 3]>,
+    /// Triangles as vertex indices.
+    pub triangles: Vec<[u32; 3]>,
 }
 
 /// The problem's limits in the core's terms.

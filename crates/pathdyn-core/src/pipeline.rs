@@ -13,9 +13,9 @@ use crate::projection::{coefficients, Coefficients};
 use crate::robot::builtin::VerticalArm;
 use crate::robot::kinematics::tip_jacobian;
 use crate::robot::Chain;
-use crate::space::rows::{acceleration_rows, tool_speed_row, torque_rows, velocity_rows, Friction, RowError};
 use crate::solve::extremals::Extremal;
 use crate::solve::{Infeasible, Profile, SwitchPoint};
+use crate::space::rows::{acceleration_rows, tool_speed_row, torque_rows, velocity_rows, Friction, RowError};
 use crate::space::{ConstraintSet, Side};
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use std::time::Instant;
@@ -226,7 +226,12 @@ pub struct Solved {
 }
 
 /// The time-optimal profile by the chosen method.
-pub fn solve_profile(cs: &ConstraintSet, method: Method, start_speed: f64, end_speed: f64) -> Result<Solved, Infeasible> {
+pub fn solve_profile(
+    cs: &ConstraintSet,
+    method: Method,
+    start_speed: f64,
+    end_speed: f64,
+) -> Result<Solved, Infeasible> {
     match method {
         Method::Extremals => {
             let s = crate::solve::extremals::solve(cs, start_speed, end_speed)?;
