@@ -116,8 +116,8 @@ pub enum Command {
     /// Draw one plot from a problem or from a result file.
     #[command(
         long_about = "Draw one plot. INPUT is a problem file (.toml: the plot is computed from it) or a result \
-                      of `pathdyn solve` (.json). Kinds: polygons (the polygons of some grid points in the \
-                      (u, x) plane), space3d (the mobility space over s), extremals (the maximum velocity curve \
+                      of `pathdyn solve` (.json). Kinds: polygons (the polygons of six grid points in the \
+                      (u, x) plane), polygon-stack (all polygons superimposed), space3d (the mobility space over s), extremals (the maximum velocity curve \
                       and the extremals over s), torques (the joint torques along the motion), path3d (the tip's \
                       path and the robot).",
         after_help = "Example:\n  pathdyn plot torques result.json -o torques.svg"
@@ -174,8 +174,10 @@ pub enum Command {
 /// The plots `pathdyn plot` can draw.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
 pub enum PlotKind {
-    /// Polygons of some grid points in the (u, x) plane.
+    /// Polygons of six grid points in the (u, x) plane, edges labelled.
     Polygons,
+    /// All polygons along the path superimposed.
+    PolygonStack,
     /// The mobility space over s.
     Space3d,
     /// Maximum velocity curve and extremals over s.

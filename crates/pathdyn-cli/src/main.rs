@@ -93,7 +93,7 @@ fn run(command: Command) -> Result<()> {
         }
         Command::Plot { kind, input, output } => {
             check_writable(&output)?;
-            let bytes = if input.extension().is_some_and(|e| e == "toml") {
+            if input.extension().is_some_and(|e| e == "toml") {
                 let p = Problem::load(&input)?;
                 pipeline::plot(kind, pipeline::PlotInput::Problem(&p), &output)?
             } else {
@@ -102,8 +102,7 @@ fn run(command: Command) -> Result<()> {
                     format!("{} is neither a problem file (.toml) nor a result of `pathdyn solve`", input.display())
                 })?;
                 pipeline::plot(kind, pipeline::PlotInput::Result(&r), &output)?
-            };
-            write_atomic(&output, &bytes)?;
+            }
             eprintln!("wrote {}", output.display());
             Ok(())
         }
@@ -162,21 +161,19 @@ fn solve(p: &Problem, output: &Path, csv: Option<&Path>, plots: Option<&Path>) -
             anyhow::bail!("cannot write plots into {}: it is not a folder", d.display());
         }
     }
-    let result = pipeline::solve(p)?;
+    let sol = pipeline::solution(p)?;
+    let result = pipeline::result_json(&sol, sol.projected.timings.total());
     let json = to_json(&result)?;
     let csv_bytes = csv.map(|_| output::result_csv(&result)).transpose()?;
-    let pictures = plots.map(|_| pipeline::standard_plots(p, &result)).transpose()?;
     write_atomic(output, &json)?;
     eprintln!("wrote {} (duration {} s)", output.display(), result.duration);
     if let (Some(c), Some(bytes)) = (csv, csv_bytes) {
         write_atomic(c, &bytes)?;
         eprintln!("wrote {}", c.display());
     }
-    if let (Some(dir), Some(pictures)) = (plots, pictures) {
+    if let Some(dir) = plots {
         std::fs::create_dir_all(dir).with_context(|| format!("cannot create folder {}", dir.display()))?;
-        for (name, bytes) in pictures {
-            let f = dir.join(name);
-            write_atomic(&f, &bytes)?;
+        for f in pipeline::standard_plots(p, &sol, dir)? {
             eprintln!("wrote {}", f.display());
         }
     }

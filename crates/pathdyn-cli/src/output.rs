@@ -382,6 +382,24 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// Like [`write_atomic`] for a writer that needs a path (a plotting
+/// backend): `render` writes a temporary file in the target's folder with
+/// the target's extension, which is then renamed over the target; on error it
+/// is removed.
+pub fn render_atomic(target: &Path, render: impl FnOnce(&Path) -> Result<()>) -> Result<()> {
+    check_writable(target)?;
+    let dir = parent_dir(target);
+    let name = target.file_name().map_or_else(|| "output".into(), |n| n.to_string_lossy().into_owned());
+    let ext = target.extension().map(|e| e.to_string_lossy().into_owned()).unwrap_or_default();
+    let tmp = dir.join(format!(".{name}.{}.{}.tmp.{ext}", std::process::id(), COUNTER.fetch_add(1, Ordering::Relaxed)));
+    let mut guard = TempGuard(Some(tmp.clone()));
+    render(&tmp)?;
+    File::open(&tmp).and_then(|f| f.sync_all()).with_context(|| format!("cannot sync {}", tmp.display()))?;
+    fs::rename(&tmp, target).with_context(|| format!("cannot rename {} to {}", tmp.display(), target.display()))?;
+    guard.0 = None;
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

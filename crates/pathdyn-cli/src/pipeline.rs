@@ -7,6 +7,7 @@
 //! `not_yet` call stands.
 
 use crate::cli::PlotKind;
+use crate::output::render_atomic;
 use crate::output::{
     CheckJson, CoefficientsJson, EdgeJson, ExtremalJson, PolygonJson, ResultJson, SpaceJson, SurfaceJson,
     SwitchPointJson,
@@ -21,6 +22,7 @@ use pathdyn_core::path::{CartesianPath, CartesianSamples, JointPath, PathError};
 use pathdyn_core::pipeline::{self as core_pipeline, LimitSpec, PathInput, PipelineError, Timings};
 use pathdyn_core::pipeline::{Method as CoreMethod, Solved};
 use pathdyn_core::projection::Coefficients;
+use pathdyn_core::robot::kinematics::{body_poses, tip_pose};
 use pathdyn_core::robot::{urdf, Chain};
 use pathdyn_core::solve::extremals::ExtremalKind;
 use pathdyn_core::solve::motion::{motion, Motion};
@@ -31,9 +33,11 @@ use pathdyn_core::space::polygon::EdgeTag;
 use pathdyn_core::space::polygon::PolygonBuilder;
 use pathdyn_core::space::surface::{gamma_series, ruled_mesh};
 use pathdyn_core::space::{ConstraintSet, Side};
+use pathdyn_plot::{self as plot, Curve, CurveKind, JointCurve, PolygonView, Units};
 use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
+use std::path::PathBuf;
 use std::time::Instant;
 
 /// A stage of the core that is not there yet.
@@ -200,8 +204,8 @@ pub struct Projected {
 /// The stages up to the coefficients.
 pub fn project(problem: &Problem) -> Result<Projected> {
     let (chain, limits) = robot(problem)?;
-    let input = path_input(problem, &chain)?;
     let mut timings = Timings::default();
+    let input = timings.time("path", || path_input(problem, &chain))?;
     let (coeffs, cartesian) =
         core_pipeline::project(&chain, &input, problem.grid_points, &mut timings).map_err(kinematic_error)?;
     Ok(Projected { chain, limits, coeffs, cartesian, timings })
@@ -262,12 +266,12 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
     Ok(Solution { projected, constraints: cs, x_max, solved, motion })
 }
 
-/// `pathdyn solve`: the time-optimal motion.
+/// `pathdyn solve`: the time-optimal motion. `timings_ms.total` is the sum
+/// of the stages: all the work from the parsed problem (robot and path files
+/// read) to the solution.
 pub fn solve(problem: &Problem) -> Result<ResultJson> {
-    let clock = Stopwatch::start();
     let sol = solution(problem)?;
-    let total = clock.total_ms();
-    Ok(result_json(&sol, total))
+    Ok(result_json(&sol, sol.projected.timings.total()))
 }
 
 /// The result file of a solution.
@@ -448,14 +452,188 @@ pub enum PlotInput<'a> {
     Result(&'a ResultJson),
 }
 
-/// One plot as the bytes of its file (format by `output`'s extension).
-pub fn plot(kind: PlotKind, input: PlotInput, output: &Path) -> Result<Vec<u8>> {
-    let _ = (input, output);
-    Err(not_yet(&format!("plot {kind:?} (pathdyn-plot)").to_lowercase()))
+/// Unit of the path coordinate: metres on a Cartesian path, none on joint
+/// waypoints (s is the spline's parameter).
+fn s_unit(problem: &Problem) -> Units {
+    Units { s: if matches!(problem.path, PathSpec::JointWaypoints { .. }) { "1".into() } else { "m".into() } }
 }
 
-/// The standard plots of a solved problem: file name and bytes.
-pub fn standard_plots(problem: &Problem, result: &ResultJson) -> Result<Vec<(String, Vec<u8>)>> {
-    let _ = (problem, result);
-    Err(not_yet("plots (pathdyn-plot)"))
+fn polygon_views(space: &MobilitySpace, cs: &ConstraintSet, picks: &[usize]) -> Vec<PolygonView> {
+    picks
+        .iter()
+        .map(|&i| {
+            let p = &space.polygons[i];
+            PolygonView {
+                s: space.s[i],
+                vertices: p.vertices.clone(),
+                edge_labels: p
+                    .edges
+                    .iter()
+                    .map(|t| match edge_name(cs, *t) {
+                        (Some(j), l) => format!("joint {j} {l}"),
+                        (None, l) => l,
+                    })
+                    .collect(),
+            }
+        })
+        .collect()
+}
+
+/// `count` indices spread evenly over `0..n` (both ends included).
+fn spread(n: usize, count: usize) -> Vec<usize> {
+    if n == 0 {
+        return Vec::new();
+    }
+    let count = count.clamp(1, n);
+    let mut v: Vec<usize> = (0..count).map(|k| if count == 1 { 0 } else { k * (n - 1) / (count - 1) }).collect();
+    v.dedup();
+    v
+}
+
+fn phase_data(r: &ResultJson) -> (Vec<(f64, f64)>, Vec<Curve>, Vec<(f64, f64, String)>, Vec<(f64, f64)>) {
+    let mvc: Vec<(f64, f64)> = r.s.iter().zip(&r.mvc).filter_map(|(s, v)| v.map(|v| (*s, v * v))).collect();
+    let curves = r
+        .extremals
+        .iter()
+        .map(|e| Curve {
+            kind: if e.kind == "max" { CurveKind::Max } else { CurveKind::Min },
+            points: e.s.iter().copied().zip(e.sd2.iter().copied()).collect(),
+        })
+        .collect();
+    let profile: Vec<(f64, f64)> = r.s.iter().zip(&r.sd).map(|(s, v)| (*s, v * v)).collect();
+    let switches = r
+        .switch_points
+        .iter()
+        .map(|p| {
+            let i = r.s.partition_point(|s| *s < p.s).min(r.s.len().saturating_sub(1));
+            (p.s, r.sd[i] * r.sd[i], p.kind.clone())
+        })
+        .collect();
+    (mvc, curves, switches, profile)
+}
+
+fn torque_curves(r: &ResultJson, limits: Option<&ResolvedLimits>, names: &[String]) -> Vec<JointCurve> {
+    let n = r.torque.first().map_or(0, Vec::len);
+    (0..n)
+        .map(|j| JointCurve {
+            name: format!("T{j} ({})", names.get(j).map_or("", String::as_str)),
+            values: r.torque.iter().map(|row| row[j]).collect(),
+            limits: limits.map(|l| (l.torque_min[j], l.torque_max[j])),
+        })
+        .collect()
+}
+
+/// Draw one plot into `output` (atomically).
+pub fn plot(kind: PlotKind, input: PlotInput, output: &Path) -> Result<()> {
+    let problem = match input {
+        PlotInput::Problem(p) => p,
+        PlotInput::Result(r) => {
+            let draw = |f: &Path| -> Result<()> {
+                match kind {
+                    PlotKind::Torques => {
+                        plot::torques(f, "Driving torques", "t [s]", "torque [N m]", &r.t, &torque_curves(r, None, &[]))?
+                    }
+                    PlotKind::Extremals => {
+                        let (mvc, curves, switches, profile) = phase_data(r);
+                        plot::phase_plane(f, "Extremals", &mvc, &curves, &switches, &profile, &Units { s: "s".into() })?
+                    }
+                    other => anyhow::bail!(
+                        "a {other:?} plot needs the problem (the robot and the mobility space): give the problem file instead of the result"
+                    ),
+                }
+                Ok(())
+            };
+            return render_atomic(output, draw);
+        }
+    };
+    let sol = solution(problem)?;
+    let r = result_json(&sol, 0.0);
+    draw_kind(kind, problem, &sol, &r, output)
+}
+
+fn draw_kind(kind: PlotKind, problem: &Problem, sol: &Solution, r: &ResultJson, output: &Path) -> Result<()> {
+    let units = s_unit(problem);
+    let cs = &sol.constraints;
+    let names: Vec<String> = sol.projected.chain.joints.iter().map(|j| j.name.clone()).collect();
+    let needs_space = matches!(kind, PlotKind::Polygons | PlotKind::Space3d | PlotKind::PolygonStack);
+    let space = if needs_space { Some(MobilitySpace::build(cs).map_err(space_error)?) } else { None };
+    render_atomic(output, |f| {
+        match kind {
+            PlotKind::Polygons => {
+                let sp = space.as_ref().expect("built above");
+                let views = polygon_views(sp, cs, &spread(sp.s.len(), 6));
+                plot::polygons(f, "Polygons of possible motion at six points", &views, &units)?
+            }
+            PlotKind::PolygonStack => {
+                let sp = space.as_ref().expect("built above");
+                let views = polygon_views(sp, cs, &spread(sp.s.len(), 80));
+                plot::polygon_stack(f, "All polygons along the path", &views, &units)?
+            }
+            PlotKind::Space3d => {
+                let sp = space.as_ref().expect("built above");
+                let views = polygon_views(sp, cs, &spread(sp.s.len(), 80));
+                plot::space3d(f, "Mobility space", &views, &units)?
+            }
+            PlotKind::Extremals => {
+                let (mvc, curves, switches, profile) = phase_data(r);
+                plot::phase_plane(
+                    f,
+                    "Field of extremals and the time-optimal profile",
+                    &mvc,
+                    &curves,
+                    &switches,
+                    &profile,
+                    &units,
+                )?
+            }
+            PlotKind::Torques => plot::torques(
+                f,
+                "Driving torques along the time-optimal motion",
+                "t [s]",
+                "torque [N m]",
+                &r.t,
+                &torque_curves(r, Some(&sol.projected.limits), &names),
+            )?,
+            PlotKind::Path3d => {
+                let chain = &sol.projected.chain;
+                let q = &sol.motion.q;
+                let tip: Vec<[f64; 3]> = q.rows().map(|qi| tip_pose(chain, qi).translation.vector.into()).collect();
+                let mut frames = vec![nalgebra::Isometry3::identity(); chain.dof()];
+                let poses = spread(q.len(), 6)
+                    .into_iter()
+                    .map(|i| {
+                        body_poses(chain, q.row(i), &mut frames);
+                        let mut pts: Vec<[f64; 3]> = vec![[0.0; 3]];
+                        pts.extend(frames.iter().map(|f| -> [f64; 3] { f.translation.vector.into() }));
+                        pts.push(tip[i]);
+                        pts.dedup();
+                        pts
+                    })
+                    .collect::<Vec<_>>();
+                plot::path3d(f, "The path and the robot at six poses", &tip, &poses)?
+            }
+        }
+        Ok(())
+    })
+}
+
+/// The standard plots of a solved problem into a folder: file names.
+pub fn standard_plots(problem: &Problem, sol: &Solution, dir: &Path) -> Result<Vec<PathBuf>> {
+    let r = result_json(sol, 0.0);
+    let mut out = Vec::new();
+    for (kind, name) in [
+        (PlotKind::Polygons, "polygons"),
+        (PlotKind::PolygonStack, "polygon-stack"),
+        (PlotKind::Space3d, "space3d"),
+        (PlotKind::Extremals, "extremals"),
+        (PlotKind::Torques, "torques"),
+        (PlotKind::Path3d, "path3d"),
+    ] {
+        for ext in ["svg", "png"] {
+            let f = dir.join(format!("{name}.{ext}"));
+            draw_kind(kind, problem, sol, &r, &f)?;
+            out.push(f);
+        }
+    }
+    Ok(out)
 }
