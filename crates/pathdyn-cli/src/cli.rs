@@ -186,4 +186,6 @@ pub enum PlotKind {
     Torques,
     /// The tip's path and the robot.
     Path3d,
+    /// Joint torques taken by the tip contact (`[constraint]`), the seed's Fig. 14.
+    ConstraintTorques,
 }

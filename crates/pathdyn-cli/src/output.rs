@@ -68,6 +68,14 @@ pub struct ResultJson {
     /// `extremals` method only).
     #[serde(default)]
     pub extremals: Vec<ExtremalJson>,
+    /// With a `[constraint]`: the joint torques the tip contact takes along
+    /// the motion, `f^c = beta sd^2 + gamma` (eq. 12) [N][n].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraint_torque: Vec<Vec<f64>>,
+    /// With a `[constraint]`: the force the contact exerts on the tip along
+    /// each of its directions, N [N][k].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub constraint_force: Vec<Vec<f64>>,
     /// Wall times.
     pub timings_ms: Timings,
 }

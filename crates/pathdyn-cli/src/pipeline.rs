@@ -10,7 +10,7 @@ use crate::cli::PlotKind;
 use crate::output::render_atomic;
 use crate::output::{
     CheckJson, CoefficientsJson, EdgeJson, ExtremalJson, PolygonJson, ResultJson, SpaceJson, SurfaceJson,
-    SwitchPointJson,
+    SwitchPointJson, ViolationJson,
 };
 use crate::problem::Method;
 use crate::problem::{PathSpec, Problem, ProblemError, ResolvedLimits, RobotSource};
@@ -21,18 +21,22 @@ use pathdyn_core::ik::{Derivatives, IkError, Task};
 use pathdyn_core::path::{CartesianPath, CartesianSamples, JointPath, PathError};
 use pathdyn_core::pipeline::{self as core_pipeline, LimitSpec, PathInput, PipelineError, Timings};
 use pathdyn_core::pipeline::{Method as CoreMethod, Solved};
+use pathdyn_core::projection::constraint::{constraint_forces, ConstraintForces};
 use pathdyn_core::projection::Coefficients;
 use pathdyn_core::robot::kinematics::{body_poses, tip_pose};
 use pathdyn_core::robot::{urdf, Chain};
+use pathdyn_core::solve::check::{check as check_profile, resample_speed};
 use pathdyn_core::solve::extremals::ExtremalKind;
 use pathdyn_core::solve::motion::{motion, Motion};
 use pathdyn_core::solve::Infeasible;
+use pathdyn_core::solve::Profile;
 use pathdyn_core::space::mobility::max_velocity_curve;
 use pathdyn_core::space::mobility::{edge_name, MobilitySpace, SpaceError};
 use pathdyn_core::space::polygon::EdgeTag;
 use pathdyn_core::space::polygon::PolygonBuilder;
 use pathdyn_core::space::surface::{gamma_series, ruled_mesh};
 use pathdyn_core::space::{ConstraintSet, Side};
+use pathdyn_core::JointSeries;
 use pathdyn_plot::{self as plot, Curve, CurveKind, JointCurve, PolygonView, Units};
 use std::collections::BTreeMap;
 use std::fmt;
@@ -238,6 +242,8 @@ pub struct Solution {
     pub solved: Solved,
     /// The motion along it.
     pub motion: Motion,
+    /// The forces of the tip contact (`[constraint]`), when there is one.
+    pub contact: Option<ConstraintForces>,
 }
 
 fn method(problem: &Problem) -> CoreMethod {
@@ -263,7 +269,17 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
         .map_err(InfeasibleError)?;
     let coulomb = limit_spec(&projected).coulomb;
     let motion = projected.timings.time("motion", || motion(&projected.coeffs, &solved.profile, coulomb.as_deref()));
-    Ok(Solution { projected, constraints: cs, x_max, solved, motion })
+    let contact = if problem.tip_normals.is_empty() {
+        None
+    } else {
+        let normals: Vec<Vector3<f64>> = problem.tip_normals.iter().map(|n| Vector3::from(*n)).collect();
+        let forces = projected
+            .timings
+            .time("constraint_forces", || constraint_forces(&projected.chain, &projected.coeffs, &normals))
+            .map_err(|e| field_error(problem, "constraint.tip_normals", e))?;
+        Some(forces)
+    };
+    Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact })
 }
 
 /// `pathdyn solve`: the time-optimal motion. `timings_ms.total` is the sum
@@ -315,8 +331,19 @@ pub fn result_json(sol: &Solution, total_ms: f64) -> ResultJson {
                 sd2: e.x.clone(),
             })
             .collect(),
+        constraint_torque: sol.contact.as_ref().map(|c| along(&c.beta, &c.gamma, &m.sd)).unwrap_or_default(),
+        constraint_force: sol
+            .contact
+            .as_ref()
+            .map(|c| along(&c.lambda_beta, &c.lambda_gamma, &m.sd))
+            .unwrap_or_default(),
         timings_ms: crate::output::Timings { total: total_ms, stages },
     }
+}
+
+/// `beta sd^2 + gamma` at every grid point (eq. 12 along a motion).
+fn along(beta: &JointSeries, gamma: &JointSeries, sd: &[f64]) -> Vec<Vec<f64>> {
+    (0..sd.len()).map(|i| beta.row(i).iter().zip(gamma.row(i)).map(|(b, g)| b * sd[i] * sd[i] + g).collect()).collect()
 }
 
 /// A triangle mesh of the mobility space's surface, in (s, x, u).
@@ -438,10 +465,31 @@ pub fn space(problem: &Problem, want_mesh: bool) -> Result<(SpaceJson, Option<Me
 }
 
 /// `pathdyn check`: a given motion against the mobility space.
+///
+/// The profile's sd is read linearly in s onto the problem's grid; the check
+/// and the torques follow the discretisation of the problem format.
 pub fn check(problem: &Problem, profile: &SpeedProfile) -> Result<CheckJson> {
-    let (_chain, _limits) = robot(problem)?;
-    let _ = profile;
-    Err(not_yet("check (path, IK, projection, mobility space, profile check)"))
+    let mut p = project(problem)?;
+    let cs = constraints(&mut p)?;
+    let x = resample_speed(&profile.s, &profile.sd, cs.s.as_slice());
+    let given = Profile { s: cs.s.clone(), x };
+    let report = check_profile(&cs, &given);
+    let coulomb = limit_spec(&p).coulomb;
+    let m = motion(&p.coeffs, &given, coulomb.as_deref());
+    Ok(CheckJson {
+        feasible: report.feasible,
+        violations: report
+            .violations
+            .iter()
+            .map(|v| ViolationJson {
+                s: v.s,
+                joint: cs.tags[v.row].joint,
+                limit: cs.tags[v.row].limit_name(v.side),
+                excess: v.excess,
+            })
+            .collect(),
+        torque: m.torque.to_nested(),
+    })
 }
 
 /// What a plot is drawn from.
@@ -594,6 +642,29 @@ fn draw_kind(kind: PlotKind, problem: &Problem, sol: &Solution, r: &ResultJson, 
                 &r.t,
                 &torque_curves(r, Some(&sol.projected.limits), &names),
             )?,
+            PlotKind::ConstraintTorques => {
+                if r.constraint_torque.is_empty() {
+                    anyhow::bail!(
+                        "the problem has no [constraint] tip_normals: there are no constraint torques to draw"
+                    );
+                }
+                let n = r.constraint_torque[0].len();
+                let curves: Vec<JointCurve> = (0..n)
+                    .map(|j| JointCurve {
+                        name: format!("constraint torque {j} ({})", names[j]),
+                        values: r.constraint_torque.iter().map(|row| row[j]).collect(),
+                        limits: None,
+                    })
+                    .collect();
+                plot::torques(
+                    f,
+                    "Constraint torques that hold the tip on its contact",
+                    "t [s]",
+                    "torque [N m]",
+                    &r.t,
+                    &curves,
+                )?
+            }
             PlotKind::Path3d => {
                 let chain = &sol.projected.chain;
                 let q = &sol.motion.q;
@@ -628,7 +699,11 @@ pub fn standard_plots(problem: &Problem, sol: &Solution, dir: &Path) -> Result<V
         (PlotKind::Extremals, "extremals"),
         (PlotKind::Torques, "torques"),
         (PlotKind::Path3d, "path3d"),
+        (PlotKind::ConstraintTorques, "constraint-torques"),
     ] {
+        if kind == PlotKind::ConstraintTorques && sol.contact.is_none() {
+            continue;
+        }
         for ext in ["svg", "png"] {
             let f = dir.join(format!("{name}.{ext}"));
             draw_kind(kind, problem, sol, &r, &f)?;

@@ -89,6 +89,18 @@ pub struct RawProblem {
     pub boundary: Option<RawBoundary>,
     /// `[solver]`, default: extremals.
     pub solver: Option<RawSolver>,
+    /// `[constraint]`: a holonomic contact that holds the tip (optional).
+    pub constraint: Option<RawConstraint>,
+}
+
+/// `[constraint]`: the tip is held along fixed world directions (the seed's
+/// ground or process contact, §4.2 eq. 37, §5.4); the result then reports the
+/// forces of that contact along the motion.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RawConstraint {
+    /// One or more world directions, e.g. `[[0.0, 0.0, 1.0]]` for z = const.
+    pub tip_normals: Vec<[f64; 3]>,
 }
 
 /// `[robot]`: either `urdf` (+ `base`, `tip`) or `builtin` (+ `base_inertia`, `links`).
@@ -420,6 +432,9 @@ pub struct Problem {
     pub boundary: Boundary,
     /// The solver.
     pub method: Method,
+    /// World directions along which a contact holds the tip (`[constraint]
+    /// tip_normals`), unit length; empty when there is none.
+    pub tip_normals: Vec<[f64; 3]>,
 }
 
 // ------------------------------------------------------------------ checks --
@@ -989,8 +1004,33 @@ impl Problem {
             end_speed: ctx.non_negative("boundary.end_speed", end.unwrap_or(0.0))?,
         };
         let method = raw.solver.and_then(|s| s.method).unwrap_or_default();
-        let problem =
-            Problem { file: file.to_path_buf(), robot, path, limits, grid_points: points as usize, boundary, method };
+        let mut tip_normals = Vec::new();
+        if let Some(c) = raw.constraint {
+            if c.tip_normals.is_empty() {
+                return Err(ctx.err("constraint.tip_normals", "needs at least one direction"));
+            }
+            for (k, v) in c.tip_normals.iter().enumerate() {
+                let field = format!("constraint.tip_normals[{k}]");
+                let norm = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
+                if !v.iter().all(|x| x.is_finite()) || norm == 0.0 {
+                    return Err(ctx.err(field, "must be a finite, non-zero direction"));
+                }
+                tip_normals.push([v[0] / norm, v[1] / norm, v[2] / norm]);
+            }
+            if tip_normals.len() > 3 {
+                return Err(ctx.err("constraint.tip_normals", "at most three directions"));
+            }
+        }
+        let problem = Problem {
+            file: file.to_path_buf(),
+            robot,
+            path,
+            limits,
+            grid_points: points as usize,
+            boundary,
+            method,
+            tip_normals,
+        };
         if let Some(n) = problem.robot.known_joint_count() {
             problem.check_joint_count(n)?;
         }
