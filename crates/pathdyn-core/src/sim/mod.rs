@@ -13,8 +13,10 @@
 //!
 //! What is reported: the largest distance between the simulated tip and the
 //! reference tip at the same time (an upper bound of the distance to the path
-//! curve itself), and the arrival time: the first time from which the tip
-//! stays within `arrival_radius` of the path's end point.
+//! curve itself), and the arrival time: the time at which the simulated tip
+//! enters (for good) the ball of `arrival_radius` around the path's end
+//! point, shifted by the reference's own entry time, so that it reads as
+//! "the predicted duration plus the lag" and does not depend on the radius.
 
 use crate::robot::dynamics::{crba, forward_dynamics, rnea, Workspace};
 use crate::robot::kinematics::tip_pose;
@@ -52,8 +54,9 @@ pub struct SimReport {
     pub max_tip_deviation: f64,
     /// Tip distance from the end point at the end of the simulation, m.
     pub final_tip_error: f64,
-    /// First time from which the tip stays within the arrival radius of the
-    /// end point; `None` if it never settles there.
+    /// When the simulated robot arrives: the predicted duration plus the lag
+    /// of the simulated tip behind the reference tip in entering the arrival
+    /// ball around the end point; `None` if it never settles there.
     pub arrival_time: Option<f64>,
     /// The motion's predicted duration.
     pub predicted_duration: f64,
@@ -219,10 +222,18 @@ pub fn simulate(chain: &Chain, motion: &Motion, opts: &SimOptions) -> Result<Sim
     let mut probe_q = vec![0.0; n];
     let mut probe_qd = vec![0.0; n];
     let mut probe_qdd = vec![0.0; n];
+    let mut ref_entry: Option<f64> = None;
+    let mut sim_entry: Option<f64> = None;
     let mut record = |t: f64, q: &[f64], report: &mut SimReport| {
         ref_probe.eval(t, &mut probe_q, &mut probe_qd, &mut probe_qdd);
         let tip = tip_pose(chain, q).translation.vector;
-        let dev = (tip - tip_pose(chain, &probe_q).translation.vector).norm();
+        let ref_tip = tip_pose(chain, &probe_q).translation.vector;
+        let dev = (tip - ref_tip).norm();
+        if (ref_tip - end_tip).norm() <= opts.arrival_radius {
+            ref_entry.get_or_insert(t);
+        } else {
+            ref_entry = None;
+        }
         report.t.push(t);
         report.deviation.push(dev);
         if t <= motion.duration {
@@ -230,12 +241,14 @@ pub fn simulate(chain: &Chain, motion: &Motion, opts: &SimOptions) -> Result<Sim
         }
         let to_end = (tip - end_tip).norm();
         if to_end <= opts.arrival_radius {
-            if report.arrival_time.is_none() {
-                report.arrival_time = Some(t);
-            }
+            sim_entry.get_or_insert(t);
         } else {
-            report.arrival_time = None;
+            sim_entry = None;
         }
+        report.arrival_time = match (sim_entry, ref_entry) {
+            (Some(ts), Some(tr)) => Some(motion.duration + (ts - tr)),
+            _ => None,
+        };
         report.final_tip_error = to_end;
     };
     record(0.0, &q, &mut report);
