@@ -233,3 +233,31 @@ fn profile_reads_back_through_profile_helpers() {
     assert_eq!(p.duration(), sol.profile.duration());
     assert_eq!(p.u().len(), 49);
 }
+
+#[test]
+fn greedy_is_not_time_optimal_when_delta_beta_over_alpha_exceeds_one() {
+    // The documented limit of the method, pinned down: s = 0, 1, 2, 3,
+    // u in [-3, 1.5] everywhere, and at point 1 the row u + 2 x <= 2
+    // (delta beta / alpha = 2 > 1: a larger x_1 lowers the largest x_2).
+    let mut cs = ConstraintSet::new(vec![0.0, 1.0, 2.0, 3.0]);
+    cs.push_row(RowTag { joint: Some(0), limit: Limit::Acceleration }, |_| (1.0, 0.0, 0.0, -3.0, 1.5));
+    cs.push_row(RowTag { joint: Some(1), limit: Limit::Torque }, |i| {
+        if i == 1 {
+            (1.0, 2.0, 0.0, -INF, 2.0)
+        } else {
+            (1.0, 0.0, 0.0, -INF, INF)
+        }
+    });
+    let sol = solve(&cs, 0.0, 0.0).unwrap();
+    let x = &sol.profile.x;
+    // Greedy: x_1 = 1.5 (largest acceleration), then u_1 = 2 - 2 x_1 = -1.
+    assert!((x[1] - 1.5).abs() < 1e-15 && (x[2] - 0.5).abs() < 1e-15, "{x:?}");
+    let t_greedy = 2.0 / 1.5f64.sqrt() + 2.0 / (1.5f64.sqrt() + 0.5f64.sqrt()) + 2.0 / 0.5f64.sqrt();
+    assert!((sol.profile.duration() - t_greedy).abs() < 1e-12);
+    // x = (0, 1, 1, 0) is feasible and faster (T = 5).
+    let other = [0.0, 1.0, 1.0, 0.0];
+    assert!(max_violation(&cs, &other) <= 0.0);
+    let t_other = Profile { s: cs.s.clone(), x: other.to_vec() }.duration();
+    assert!((t_other - 5.0).abs() < 1e-12 && t_other < t_greedy);
+    assert_eq!(sol.controllable[1], (0.0, 2.0));
+}
