@@ -17,11 +17,15 @@
 //! by one; while the current optimum satisfies a half-plane it stays optimal;
 //! when it violates one, the new optimum lies on that half-plane's boundary
 //! line and is found by a one-variable LP over the constraints added so far.
-//! In a random order the expected work is O(m); the caller chooses the order
-//! (the reachability solver uses a fixed-seed shuffle) and may name a few
-//! half-planes to take first (a warm start: the ones active at a
-//! neighbouring stage, which usually fix the optimum at once, so that every
-//! other half-plane costs one dot product).
+//! In a random order the expected work is O(m) (O(m^2) at worst); the
+//! caller chooses the order and may name a few half-planes to take first (a
+//! warm start: the ones active at a neighbouring stage, which usually fix the
+//! optimum at once, so that every other half-plane costs one dot product).
+//! The reachability solver passes rows in their given order with such a warm
+//! start. On its benchmark problem (N = 1000, 30 rows) a fixed-seed shuffle
+//! of the rows was measured at about one line LP per LP, the warm start doing
+//! the work; the given order was 15% faster overall (sequential reads), so
+//! the shuffle was dropped.
 //!
 //! Infinite box bounds are replaced by an artificial box at [`LP_BIG`]. A final
 //! optimum that rests on an artificial side means the LP is unbounded. Ties

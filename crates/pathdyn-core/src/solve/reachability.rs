@@ -337,8 +337,8 @@ impl Stage {
         self.code.push(code);
     }
 
-    /// Fill with the rows of point i (in the order `perm`) and `K_{i+1}`.
-    fn build(&mut self, cs: &ConstraintSet, i: usize, perm: &[usize], next: (f64, f64)) -> Result<(), Infeasible> {
+    /// Fill with the rows of point i (in their order) and `K_{i+1}`.
+    fn build(&mut self, cs: &ConstraintSet, i: usize, next: (f64, f64)) -> Result<(), Infeasible> {
         let rows = cs.rows(i);
         let m = rows.len();
         self.planes.clear();
@@ -348,11 +348,12 @@ impl Stage {
         self.xlo_org = Origin::NonNegative;
         self.xhi_org = None;
         let mut rest_ok = true;
-        for &k in perm {
-            if bad_row(&rows, k) {
+        let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi).enumerate();
+        for (k, ((((&a, &b), &g), &l), &h)) in it {
+            // NaN or an infinite coefficient makes the sum NaN.
+            if !(a * 0.0 + b * 0.0 + g * 0.0 == 0.0) | l.is_nan() | h.is_nan() {
                 return Err(bad_row_error(cs, i, k));
             }
-            let (a, b, g, l, h) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
             rest_ok &= l <= g && g <= h;
             if a != 0.0 {
                 if h < f64::INFINITY {
@@ -487,23 +488,6 @@ fn diagnose(
     closed(cs, i, who, "controllable_set", "no speed at this point leads to the end of the path within the limits")
 }
 
-/// A fixed-seed shuffle of `0..m` (SplitMix64), the order in which a stage
-/// hands its rows to the LP: Seidel's expected O(m) needs an order that is not
-/// adversarial, and a fixed seed keeps the solver deterministic.
-fn shuffled(m: usize) -> Vec<usize> {
-    let mut perm: Vec<usize> = (0..m).collect();
-    let mut state: u64 = 0x9E37_79B9_7F4A_7C15;
-    for i in (1..m).rev() {
-        state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        perm.swap(i, (z % (i as u64 + 1)) as usize);
-    }
-    perm
-}
-
 /// The time-optimal profile through the rows of `cs`, from path speed
 /// `start_speed` at the first grid point to `end_speed` at the last (both
 /// sd, >= 0). See the module documentation for the method; the error names
@@ -517,7 +501,6 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
     let x_start = start_speed * start_speed;
     let x_end = end_speed * end_speed;
     let last = last_range(cs, x_end)?;
-    let perm = shuffled(m);
 
     // Backward pass.
     let mut kset = vec![(0.0, 0.0); n];
@@ -528,7 +511,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
     let mut first_active = ([None; 2], [None; 2]);
     for i in (0..n - 1).rev() {
         let next = kset[i + 1];
-        stage.build(cs, i, &perm, next)?;
+        stage.build(cs, i, next)?;
         let last_here = (i == n - 2).then_some(&last);
         let (ulo, uhi) = last_here.map_or((f64::NEG_INFINITY, f64::INFINITY), |l| (l.lo, l.hi));
         let bounds = ([ulo, stage.xlo], [uhi, stage.xhi]);
