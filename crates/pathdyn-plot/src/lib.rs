@@ -14,6 +14,7 @@
 //! | [`torques`] | driving torques with their limits; constraint torques | Fig. 12 right, Fig. 14 |
 //! | [`path3d`] | the path in 3D with the robot at a few poses | Fig. 10 top left, Fig. 12 left |
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::Path;
@@ -125,6 +126,57 @@ fn range(values: impl Iterator<Item = f64>) -> Option<(f64, f64)> {
     Some((lo - pad, hi + pad))
 }
 
+/// A 2D chart with the house style: title, labelled axes with units, grid.
+fn chart2d<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    file: &Path,
+    title: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    x_desc: &str,
+    y_desc: &str,
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let e = draw_err(file);
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 26))
+        .margin(15)
+        .x_label_area_size(50)
+        .y_label_area_size(80)
+        .build_cartesian_2d(x, y)
+        .map_err(&e)?;
+    chart
+        .configure_mesh()
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .label_style(("sans-serif", 16))
+        .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(&e)?;
+    Ok(chart)
+}
+
+/// The legend box of a chart, at `pos`.
+fn legend<'a, DB: DrawingBackend + 'a, CT: CoordTranslate>(
+    chart: &mut ChartContext<'a, DB, CT>,
+    file: &Path,
+    pos: SeriesLabelPosition,
+) -> Result<(), PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    chart
+        .configure_series_labels()
+        .position(pos)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 16))
+        .draw()
+        .map_err(draw_err(file))
+}
+
 /// One polygon of the mobility space: vertices (u, x) counter-clockwise and a
 /// label for each edge (edge k joins vertex k and k+1).
 #[derive(Clone, Debug, PartialEq)]
@@ -163,21 +215,7 @@ pub fn polygons(file: &Path, title: &str, polys: &[PolygonView], units: &Units) 
     let (_, xhi) = range(polys.iter().flat_map(|p| p.vertices.iter().map(|v| v[1]))).unwrap_or((0.0, 1.0));
     render!(file, SIZE, |root: DrawingArea<_, Shift>| -> Result<(), PlotError> {
         let e = draw_err(file);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(ulo..uhi, 0.0..xhi.max(f64::MIN_POSITIVE))
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc(units.u())
-            .y_desc(units.x())
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .draw()
-            .map_err(&e)?;
+        let mut chart = chart2d(&root, file, title, ulo..uhi, 0.0..xhi.max(f64::MIN_POSITIVE), &units.u(), &units.x())?;
         for (pi, p) in polys.iter().enumerate() {
             if p.vertices.is_empty() {
                 continue;
@@ -207,13 +245,7 @@ pub fn polygons(file: &Path, title: &str, polys: &[PolygonView], units: &Units) 
                 }
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(&e)?;
+        legend(&mut chart, file, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -229,21 +261,7 @@ pub fn polygon_stack(file: &Path, title: &str, polys: &[PolygonView], units: &Un
     let (s0, s1) = (polys[0].s, polys[polys.len() - 1].s);
     render!(file, SIZE, |root: DrawingArea<_, Shift>| -> Result<(), PlotError> {
         let e = draw_err(file);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(ulo..uhi, 0.0..xhi.max(f64::MIN_POSITIVE))
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc(units.u())
-            .y_desc(units.x())
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .draw()
-            .map_err(&e)?;
+        let mut chart = chart2d(&root, file, title, ulo..uhi, 0.0..xhi.max(f64::MIN_POSITIVE), &units.u(), &units.x())?;
         for p in polys {
             if p.vertices.is_empty() {
                 continue;
@@ -262,13 +280,7 @@ pub fn polygon_stack(file: &Path, title: &str, polys: &[PolygonView], units: &Un
                 .label(name)
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(&e)?;
+        legend(&mut chart, file, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -438,21 +450,7 @@ pub fn phase_plane(
     let xtop = range(mvc.iter().map(|p| p.1)).map(|r| r.1).unwrap_or(1.0).min(top.max(f64::MIN_POSITIVE));
     render!(file, SIZE, |root: DrawingArea<_, Shift>| -> Result<(), PlotError> {
         let e = draw_err(file);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(s0..s1, 0.0..xtop * 1.05)
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc(format!("s [{}]", units.s))
-            .y_desc(units.x())
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .draw()
-            .map_err(&e)?;
+        let mut chart = chart2d(&root, file, title, s0..s1, 0.0..xtop * 1.05, &format!("s [{}]", units.s), &units.x())?;
         let clip = |p: &(f64, f64)| (p.0, p.1.min(xtop * 1.05));
         chart
             .draw_series(LineSeries::new(mvc.iter().map(clip), RED.stroke_width(2)))
@@ -496,14 +494,7 @@ pub fn phase_plane(
                 }))
                 .map_err(&e)?;
         }
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(&e)?;
+        legend(&mut chart, file, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -539,21 +530,7 @@ pub fn torques(
     let (ylo, yhi) = range(vals).unwrap_or((-1.0, 1.0));
     render!(file, SIZE, |root: DrawingArea<_, Shift>| -> Result<(), PlotError> {
         let e = draw_err(file);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(15)
-            .x_label_area_size(50)
-            .y_label_area_size(80)
-            .build_cartesian_2d(a0..a1, ylo..yhi)
-            .map_err(&e)?;
-        chart
-            .configure_mesh()
-            .x_desc(x_desc)
-            .y_desc(y_desc)
-            .label_style(("sans-serif", 16))
-            .axis_desc_style(("sans-serif", 18))
-            .draw()
-            .map_err(&e)?;
+        let mut chart = chart2d(&root, file, title, a0..a1, ylo..yhi, x_desc, y_desc)?;
         for (j, c) in curves.iter().enumerate() {
             let col = color(j);
             chart
@@ -572,13 +549,7 @@ pub fn torques(
                 }
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(&e)?;
+        legend(&mut chart, file, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
@@ -636,13 +607,7 @@ pub fn path3d(file: &Path, title: &str, path: &[[f64; 3]], poses: &[Vec<[f64; 3]
             chart.draw_series(LineSeries::new(pose.iter().map(map), col.stroke_width(4))).map_err(&e)?;
             chart.draw_series(pose.iter().map(|p| Circle::new(map(p), 4, BLACK.filled()))).map_err(&e)?;
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 16))
-            .draw()
-            .map_err(&e)?;
+        legend(&mut chart, file, SeriesLabelPosition::UpperRight)?;
         Ok(())
     })
 }
