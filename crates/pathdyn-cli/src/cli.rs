@@ -63,6 +63,11 @@ pub enum Command {
         /// Also draw the standard plots into this folder (created if needed).
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
+        /// Also simulate the robot's forward dynamics under the computed
+        /// torques (RK4, light computed-torque feedback) and report in the
+        /// result how far the tip strays from the path and when it arrives.
+        #[arg(long)]
+        simulate: bool,
     },
     /// Write the projected dynamics a(s), b(s), c(s) and the joint path q(s).
     #[command(

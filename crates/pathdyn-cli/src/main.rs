@@ -34,12 +34,12 @@ fn main() -> ExitCode {
 
 fn run(command: Command) -> Result<()> {
     match command {
-        Command::Solve { problem, output, csv, plots } => {
+        Command::Solve { problem, output, csv, plots, simulate } => {
             let p = Problem::load(&problem)?;
             let mut outs = vec![output.as_path()];
             outs.extend(csv.as_deref());
             check_distinct(&inputs(&p), &outs)?;
-            solve(&p, &output, csv.as_deref(), plots.as_deref())
+            solve(&p, &output, csv.as_deref(), plots.as_deref(), simulate)
         }
         Command::Coefficients { problem, output } => {
             let p = Problem::load(&problem)?;
@@ -151,7 +151,7 @@ fn inputs(p: &Problem) -> Vec<&Path> {
 
 /// Solve and write the result, its CSV and plots; all outputs are checked
 /// writable before the work and rendered before the first is written.
-fn solve(p: &Problem, output: &Path, csv: Option<&Path>, plots: Option<&Path>) -> Result<()> {
+fn solve(p: &Problem, output: &Path, csv: Option<&Path>, plots: Option<&Path>, simulate: bool) -> Result<()> {
     check_writable(output)?;
     if let Some(c) = csv {
         check_writable(c)?;
@@ -162,7 +162,10 @@ fn solve(p: &Problem, output: &Path, csv: Option<&Path>, plots: Option<&Path>) -
         }
     }
     let sol = pipeline::solution(p)?;
-    let result = pipeline::result_json(&sol, sol.projected.timings.total());
+    let mut result = pipeline::result_json(&sol, sol.projected.timings.total());
+    if simulate {
+        result.simulation = Some(pipeline::simulation(&sol)?);
+    }
     let json = to_json(&result)?;
     let csv_bytes = csv.map(|_| output::result_csv(&result)).transpose()?;
     write_atomic(output, &json)?;
@@ -188,7 +191,7 @@ fn demo(out: &Path) -> Result<()> {
     let w = examples::write_example(e, out, true)?;
     eprintln!("pathdyn demo: example {} ({}) in {}", e.name, e.summary, out.display());
     let p = Problem::load(&w.problem)?;
-    solve(&p, &out.join("result.json"), Some(&out.join("result.csv")), Some(&out.join("plots")))?;
+    solve(&p, &out.join("result.json"), Some(&out.join("result.csv")), Some(&out.join("plots")), true)?;
     let (space, _) = pipeline::space(&p, false)?;
     let space_file: PathBuf = out.join("space.json");
     write_atomic(&space_file, &to_json(&space)?)?;

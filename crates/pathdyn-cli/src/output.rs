@@ -76,8 +76,29 @@ pub struct ResultJson {
     /// each of its directions, N [N][k].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub constraint_force: Vec<Vec<f64>>,
+    /// With `--simulate`: the forward simulation of the computed torques.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub simulation: Option<SimulationJson>,
     /// Wall times.
     pub timings_ms: Timings,
+}
+
+/// What the forward simulation of the computed torques found.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SimulationJson {
+    /// Largest distance of the simulated tip from where the motion puts it, m.
+    pub max_tip_deviation: f64,
+    /// When the simulated robot arrives at the end (predicted duration plus
+    /// its lag), s; null if it does not settle there.
+    pub arrival_time: Option<f64>,
+    /// The predicted duration, s.
+    pub predicted_duration: f64,
+    /// Integration step, s, and feedback gains (1/s^2, 1/s).
+    pub dt: f64,
+    /// Proportional gain.
+    pub kp: f64,
+    /// Derivative gain.
+    pub kd: f64,
 }
 
 /// One integrated extremal: a max-acceleration curve (integrated forward) or
@@ -210,7 +231,7 @@ pub fn to_json<T: Serialize>(value: &T) -> Result<Vec<u8>> {
 /// `joint` (a limit of no single joint), `active` (no limit active), and the
 /// curves that are unbounded where no limit binds (`mvc`, `x_max`) or
 /// undefined where a row's alpha is zero (`gamma`, `gamma_d`, `gamma_dd`).
-const NULLABLE: [&str; 7] = ["joint", "active", "mvc", "x_max", "gamma", "gamma_d", "gamma_dd"];
+const NULLABLE: [&str; 8] = ["joint", "active", "mvc", "x_max", "gamma", "gamma_d", "gamma_dd", "arrival_time"];
 
 /// Where serde_json put a `null` for a non-finite f64 (outside [`NULLABLE`]
 /// fields).

@@ -9,8 +9,8 @@
 use crate::cli::PlotKind;
 use crate::output::render_atomic;
 use crate::output::{
-    CheckJson, CoefficientsJson, EdgeJson, ExtremalJson, PolygonJson, ResultJson, SpaceJson, SurfaceJson,
-    SwitchPointJson, ViolationJson,
+    CheckJson, CoefficientsJson, EdgeJson, ExtremalJson, PolygonJson, ResultJson, SimulationJson, SpaceJson,
+    SurfaceJson, SwitchPointJson, ViolationJson,
 };
 use crate::problem::Method;
 use crate::problem::{PathSpec, Problem, ProblemError, ResolvedLimits, RobotSource};
@@ -25,6 +25,7 @@ use pathdyn_core::projection::constraint::{constraint_forces, ConstraintForces};
 use pathdyn_core::projection::Coefficients;
 use pathdyn_core::robot::kinematics::{body_poses, tip_pose};
 use pathdyn_core::robot::{urdf, Chain};
+use pathdyn_core::sim::{simulate, SimOptions};
 use pathdyn_core::solve::check::{check as check_profile, resample_speed};
 use pathdyn_core::solve::extremals::ExtremalKind;
 use pathdyn_core::solve::motion::{motion, Motion};
@@ -337,8 +338,23 @@ pub fn result_json(sol: &Solution, total_ms: f64) -> ResultJson {
             .as_ref()
             .map(|c| along(&c.lambda_beta, &c.lambda_gamma, &m.sd))
             .unwrap_or_default(),
+        simulation: None,
         timings_ms: crate::output::Timings { total: total_ms, stages },
     }
+}
+
+/// Forward simulation of a solution's torques with the default settings.
+pub fn simulation(sol: &Solution) -> Result<SimulationJson> {
+    let opts = SimOptions::default();
+    let r = simulate(&sol.projected.chain, &sol.motion, &opts).map_err(|e| anyhow::anyhow!("simulation: {e}"))?;
+    Ok(SimulationJson {
+        max_tip_deviation: r.max_tip_deviation,
+        arrival_time: r.arrival_time,
+        predicted_duration: r.predicted_duration,
+        dt: opts.dt,
+        kp: opts.kp,
+        kd: opts.kd,
+    })
 }
 
 /// `beta sd^2 + gamma` at every grid point (eq. 12 along a motion).
