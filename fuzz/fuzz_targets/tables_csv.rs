@@ -11,7 +11,11 @@ use std::sync::OnceLock;
 
 fn table_file() -> &'static Path {
     static FILE: OnceLock<PathBuf> = OnceLock::new();
-    FILE.get_or_init(|| std::env::temp_dir().join(format!("pathdyn-fuzz-table-{}.csv", std::process::id())))
+    // A RAM disk where there is one: on a disk-backed /tmp the write and the
+    // three reads cap the run at ~300 inputs/s.
+    let shm = Path::new("/dev/shm");
+    let dir = if shm.is_dir() { shm.to_path_buf() } else { std::env::temp_dir() };
+    FILE.get_or_init(|| dir.join(format!("pathdyn-fuzz-table-{}.csv", std::process::id())))
 }
 
 fn check(e: &TableError, file: &Path, data: &[u8]) {

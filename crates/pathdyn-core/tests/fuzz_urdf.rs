@@ -467,20 +467,37 @@ proptest! {
 }
 
 #[test]
-fn seed_urdfs_of_the_fuzz_corpus_never_panic() {
-    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fuzz/seeds/urdf");
-    let mut n = 0;
-    for e in std::fs::read_dir(&dir).unwrap() {
-        let bytes = std::fs::read(e.unwrap().path()).unwrap();
+fn seed_and_robot_urdfs_and_their_mutations_never_panic() {
+    // The fuzz target's seeds, and the repository's robots/*.urdf once they
+    // exist, each as is and with 100 random byte edits (fixed seed).
+    use proptest::strategy::ValueTree;
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let mut files = Vec::new();
+    for dir in ["fuzz/seeds/urdf", "robots"] {
+        if let Ok(entries) = std::fs::read_dir(root.join(dir)) {
+            files.extend(entries.map(|e| e.unwrap().path()));
+        }
+    }
+    files.retain(|p| p.is_file() && p.extension().is_some_and(|x| x == "urdf" || x == "bin"));
+    files.sort();
+    assert!(files.len() >= 5, "only {} seed URDFs", files.len());
+    let mut runner = proptest::test_runner::TestRunner::new(config(256));
+    let edits = mutations();
+    for path in &files {
+        let bytes = std::fs::read(path).unwrap();
         let text = String::from_utf8_lossy(&bytes);
         let mut parts = text.splitn(3, '\0');
         let xml = parts.next().unwrap();
         let (base, tip) = (parts.next().filter(|s| !s.is_empty()), parts.next().filter(|s| !s.is_empty()));
         let r = run(xml, base, tip);
-        assert!(r.is_ok(), "{r:?}");
-        n += 1;
+        assert!(r.is_ok(), "{}: {r:?}", path.display());
+        for _ in 0..100 {
+            let e = edits.new_tree(&mut runner).unwrap().current();
+            let m = mutate(xml, &e);
+            let r = run(&m, base, tip);
+            assert!(r.is_ok(), "{} mutated by {e:?}: {r:?}", path.display());
+        }
     }
-    assert!(n >= 5, "only {n} seeds in {}", dir.display());
 }
 
 #[test]
