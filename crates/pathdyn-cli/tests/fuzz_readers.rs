@@ -453,6 +453,9 @@ fn value_of(shape: Shape, rng: &mut Rng) -> String {
     }
 }
 
+/// A field of a section: key, shape of its value, chance to be written.
+type Field = (&'static str, Shape, f64);
+
 /// A problem file: the sections and fields of the spec, each present with
 /// some probability, plus misspelt keys and unknown sections.
 fn gen_problem(rng: &mut Rng) -> String {
@@ -464,7 +467,7 @@ fn gen_problem(rng: &mut Rng) -> String {
         *rng.pick(&["circle", "circle", "line", "spiral", "joint-waypoints", "points"])
     };
     let urdf = rng.chance(0.15);
-    let mut sections: Vec<(&str, Vec<(&str, Shape, f64)>)> = vec![
+    let mut sections: Vec<(&str, Vec<Field>)> = vec![
         (
             "robot",
             if urdf {

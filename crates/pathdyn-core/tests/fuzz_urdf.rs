@@ -291,10 +291,10 @@ fn clean_chain() -> impl Strategy<Value = (String, Vec<String>)> {
             let mut x = String::from("<robot name=\"clean\">\n");
             for (i, (m, c, d)) in links.iter().take(joints.len() + 1).enumerate() {
                 // A diagonal inertia (positive principal moments) about the COM.
-                write!(
+                writeln!(
                     x,
                     "<link name=\"l{i}\"><inertial><origin xyz=\"{} {} {}\"/><mass value=\"{m}\"/>\
-                     <inertia ixx=\"{}\" ixy=\"0\" ixz=\"0\" iyy=\"{}\" iyz=\"0\" izz=\"{}\"/></inertial></link>\n",
+                     <inertia ixx=\"{}\" ixy=\"0\" ixz=\"0\" iyy=\"{}\" iyz=\"0\" izz=\"{}\"/></inertial></link>",
                     c[0],
                     c[1],
                     c[2],
@@ -308,11 +308,11 @@ fn clean_chain() -> impl Strategy<Value = (String, Vec<String>)> {
             for (i, (kind, xyz, rpy, axis)) in joints.iter().enumerate() {
                 let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
                 let axis = if norm < 0.1 { [0.0, 0.0, 1.0] } else { *axis };
-                write!(
+                writeln!(
                     x,
                     "<joint name=\"j{}\" type=\"{kind}\"><parent link=\"l{i}\"/><child link=\"l{}\"/>\
                      <origin xyz=\"{} {} {}\" rpy=\"{} {} {}\"/><axis xyz=\"{} {} {}\"/>\
-                     <limit lower=\"-2\" upper=\"2\" effort=\"10\" velocity=\"3\"/></joint>\n",
+                     <limit lower=\"-2\" upper=\"2\" effort=\"10\" velocity=\"3\"/></joint>",
                     i + 1,
                     i + 1,
                     xyz[0],
