@@ -994,3 +994,44 @@ fn inputs_the_fuzz_targets_found_are_handled() {
     }
     assert!(n >= 1, "no inputs found in {}", found.display());
 }
+
+/// The same problem written differently: every bare `key = value` line with
+/// its key quoted and a comment after the value, and blank lines between.
+/// TOML reads both the same, so the reader must give the same answer.
+fn rewritten(text: &str) -> String {
+    let mut out = String::new();
+    for line in text.lines() {
+        let bare = line
+            .split_once(" = ")
+            .filter(|(k, _)| !k.is_empty() && k.chars().all(|c| c.is_ascii_alphanumeric() || c == '_'));
+        match bare {
+            Some((k, v)) if !v.contains('#') => writeln!(out, "\"{k}\" = {v}   # rewritten\n").unwrap(),
+            _ => writeln!(out, "{line}").unwrap(),
+        }
+    }
+    out
+}
+
+#[test]
+fn quoting_keys_and_adding_comments_changes_no_verdict() {
+    let dir = data_dir();
+    let file = dir.path().join("problem.toml");
+    let mut rng = Rng::new(0x7175_6f74_6564_2121);
+    let mut compared = 0;
+    for case in 0..TOML_CASES / 5 {
+        let text = gen_problem(&mut rng);
+        let other = rewritten(&text);
+        if other == text {
+            continue;
+        }
+        compared += 1;
+        match (Problem::from_toml_str(&text, &file), Problem::from_toml_str(&other, &file)) {
+            (Ok(a), Ok(b)) => assert_eq!(a, b, "case {case}\n{text}\n---\n{other}"),
+            (Err(a), Err(b)) => {
+                assert_eq!((&a.field, &a.reason), (&b.field, &b.reason), "case {case}\n{text}\n---\n{other}")
+            }
+            (a, b) => panic!("case {case}: verdicts differ: {a:?} vs {b:?}\n{text}\n---\n{other}"),
+        }
+    }
+    assert!(compared >= TOML_CASES / 10, "only {compared} rewritten files compared");
+}
