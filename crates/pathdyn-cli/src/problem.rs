@@ -592,9 +592,16 @@ fn field_at(text: &str, offset: usize) -> String {
     }
     // At a key (before its `=`): that key is meant.
     if let Some(Frame::Table { key: key @ None, key_start }) = stack.last_mut() {
-        let rest = &text[*key_start..];
-        let end = rest.find(['=', '\n', ',', '}']).unwrap_or(rest.len());
-        let k = rest[..end].trim().trim_matches('"');
+        let rest = text[*key_start..].trim_start();
+        // A quoted key runs to its closing quote, whatever it contains
+        // (`"a=b" = 1` is the key `a=b`); a bare key stops at `=`, `,`, `}`.
+        let k = match rest.chars().next() {
+            Some(q @ ('"' | '\'')) => rest[1..].find(q).map_or(&rest[1..], |e| &rest[1..1 + e]),
+            _ => {
+                let end = rest.find(['=', '\n', ',', '}']).unwrap_or(rest.len());
+                rest[..end].trim()
+            }
+        };
         if !k.is_empty() {
             *key = Some(k.to_string());
         }
@@ -1252,5 +1259,10 @@ mod tests {
         let t = "[robot]\nlinks = [ { length = 0.5 }, # a, b\n  { lenght = 0.5, mass = \"x,\" } ]\n";
         assert_eq!(field_at(t, t.find("lenght").unwrap()), "robot.links[1].lenght");
         assert_eq!(field_at(t, t.find("\"x").unwrap()), "robot.links[1].mass");
+        // Quoted keys run to their closing quote (found by fuzzing).
+        let t = "[robot]\n\"x,y\" = 1\n";
+        assert_eq!(field_at(t, t.find('"').unwrap()), "robot.x,y");
+        let t = "\"a=b\" = 1\n";
+        assert_eq!(field_at(t, 0), "a=b");
     }
 }
