@@ -7,6 +7,7 @@ pub mod examples;
 pub mod output;
 pub mod pipeline;
 pub mod problem;
+pub mod progress;
 pub mod tables;
 
 /// Exit status of an invalid problem (or command line).

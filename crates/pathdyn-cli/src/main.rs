@@ -23,7 +23,9 @@ fn main() -> ExitCode {
         std::process::exit(EXIT_INTERNAL);
     }));
     let cli = Cli::parse();
-    match run(cli.command) {
+    let outcome = run(cli.command);
+    pathdyn_cli::progress::finish();
+    match outcome {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e:#}");

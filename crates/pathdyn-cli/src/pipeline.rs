@@ -209,7 +209,8 @@ pub struct Projected {
 /// The stages up to the coefficients.
 pub fn project(problem: &Problem) -> Result<Projected> {
     let (chain, limits) = robot(problem)?;
-    let mut timings = Timings::default();
+    crate::progress::start(problem.grid_points);
+    let mut timings = Timings { on_stage: Some(crate::progress::stage), ..Timings::default() };
     let input = timings.time("path", || path_input(problem, &chain))?;
     let (coeffs, cartesian) =
         core_pipeline::project(&chain, &input, problem.grid_points, &mut timings).map_err(kinematic_error)?;

@@ -52,10 +52,12 @@ pub enum PipelineError {
 }
 
 /// Wall time of each stage, in milliseconds, in order.
-#[derive(Clone, Debug, Default, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct Timings {
     /// (stage, ms)
     pub stages: Vec<(&'static str, f64)>,
+    /// Called with the name of each stage as it starts (a progress display).
+    pub on_stage: Option<fn(&'static str)>,
 }
 
 impl Timings {
@@ -66,6 +68,9 @@ impl Timings {
 
     /// Time `f` as stage `name`.
     pub fn time<T>(&mut self, name: &'static str, f: impl FnOnce() -> T) -> T {
+        if let Some(hook) = self.on_stage {
+            hook(name);
+        }
         let t0 = Instant::now();
         let out = f();
         self.stages.push((name, t0.elapsed().as_secs_f64() * 1e3));

@@ -77,6 +77,19 @@ pub const VERTEX_SLACK_REL: f64 = 1e-12;
 /// zero-inertia point (where `1 + d du/dx < 0`) can exceed it.
 pub const REPAIR_REL: f64 = 1e-12;
 
+/// Ulps of x by which `u_i = (x_{i+1} - x_i) / ds` is uncertain: the two
+/// x's each carry a few ulps from the steps that made them, and their
+/// difference loses nothing more. The check scales a row's slack by
+/// `|alpha| * U_ROUND_ULPS * eps * (|x_i| + |x_{i+1}|) / ds` for it.
+pub const U_ROUND_ULPS: f64 = 4.0;
+
+/// How far below the exact set of step `i` a junction's `x_i` may lie and
+/// still be lifted onto it in the final check: the intersection of two
+/// integrated curves, each a sum of up to N rounded steps, is uncertain by
+/// about N ulps (1e-10 relative at N = 10^6); 1e-8 leaves a margin and is
+/// far below any physical effect.
+pub const LIFT_REL: f64 = 1e-8;
+
 /// A row counts as active at a grid point when its value is within this
 /// (relative to the row's scale) of a bound. Rounding of the difference
 /// quotient `u` is ~1e-16 N relative; 1e-9 is the check tolerance of the
@@ -897,10 +910,14 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
     //    (backward, so that a lowered x_i is checked again in step i-1).
     let mut active = vec![None; n];
     let u_of = |x: &[f64], i: usize| (x[i + 1] - x[i]) / (s[i + 1] - s[i]);
-    let last = scan(cs, n - 1, u_of(&x, n - 2), x[n - 1]);
+    // The rounding error of u_i = (x_{i+1} - x_i) / ds: a few ulps of the
+    // x's, divided by ds. On fine grids (ds ~ 1e-5) it is far above
+    // REPAIR_REL relative to the rows, and must not count as a violation.
+    let u_err = |x: &[f64], i: usize| U_ROUND_ULPS * f64::EPSILON * (x[i].abs() + x[i + 1].abs()) / (s[i + 1] - s[i]);
+    let last = scan(cs, n - 1, u_of(&x, n - 2), u_err(&x, n - 2), x[n - 1]);
     active[n - 1] = last.active;
     for i in (0..n - 1).rev() {
-        let mut sc = scan(cs, i, u_of(&x, i), x[i]);
+        let mut sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
         let mut excess = sc.excess;
         if i + 2 == n {
             excess = excess.max(last.excess);
@@ -908,7 +925,12 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
         if excess > REPAIR_REL {
             let (xa, xb, ra, _) = w.step_set(i, x[i + 1]);
             let ok = xa <= xb + VERTEX_SLACK_REL * xb.abs().max(x[i + 1].abs());
-            if i == 0 || !ok || x[i] < xa {
+            // x_i below the step set cannot be mended by lowering it; when it
+            // is below by no more than the rounding that curves integrated
+            // over many fine steps carry (LIFT_REL), it is lifted onto the set
+            // (the step before is checked next and mended in turn).
+            let slack = LIFT_REL * xa.abs().max(x[i + 1].abs());
+            if i == 0 || !ok || x[i] < xa - slack {
                 let row = sc.worst.or(last.worst.filter(|_| i + 2 == n)).or(Some(ra));
                 return Err(fail(
                     cs,
@@ -917,8 +939,8 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
                     format!("the curves cannot be joined here within the limits ({})", row_name(cs, row)),
                 ));
             }
-            x[i] = xb.min(x[i]);
-            sc = scan(cs, i, u_of(&x, i), x[i]);
+            x[i] = xb.min(x[i]).max(xa);
+            sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
         }
         active[i] = sc.active;
     }
@@ -939,7 +961,7 @@ struct Scan {
 /// Check and find the active row of point p at `(u, x)` in one pass. Bounds
 /// are compared exactly first; the relative measures (a division) are formed
 /// only for the few rows at or over a bound.
-fn scan(cs: &ConstraintSet, p: usize, u: f64, x: f64) -> Scan {
+fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64) -> Scan {
     let m = cs.m();
     let r = p * m..(p + 1) * m;
     let (a, b, g) = (&cs.alpha[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()]);
@@ -955,7 +977,8 @@ fn scan(cs: &ConstraintSet, p: usize, u: f64, x: f64) -> Scan {
         if !bound.is_finite() {
             continue;
         }
-        let sc = scale.max(bound.abs());
+        // The row's own scale, plus what the rounding of u can move it by.
+        let sc = scale.max(bound.abs()) + a[k].abs() * u_err;
         if gap < 0.0 {
             let e = if sc > 0.0 { -gap / sc } else { f64::INFINITY };
             if e > out.excess {
