@@ -533,10 +533,14 @@ pub fn torques(
         let mut chart = chart2d(&root, file, title, a0..a1, ylo..yhi, x_desc, y_desc)?;
         for (j, c) in curves.iter().enumerate() {
             let col = color(j);
+            // One pixel wide: plotters draws a wider polyline as one polygon
+            // with mitred joins, and the one-step torque jumps at switching
+            // points then turn into spikes far beyond the data (through the
+            // title and the axis). A 1-px line is drawn segment by segment.
             chart
                 .draw_series(LineSeries::new(
                     abscissa.iter().copied().zip(c.values.iter().copied()),
-                    col.stroke_width(2),
+                    col.stroke_width(1),
                 ))
                 .map_err(&e)?
                 .label(c.name.clone())
