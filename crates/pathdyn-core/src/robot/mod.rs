@@ -24,6 +24,7 @@ pub mod builtin;
 pub mod dynamics;
 pub mod kinematics;
 pub mod paper;
+pub mod reactions;
 pub mod spatial;
 pub mod urdf;
 
