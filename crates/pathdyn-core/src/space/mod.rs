@@ -15,6 +15,7 @@ pub mod constraints;
 pub mod cuts;
 pub mod mobility;
 pub mod polygon;
+pub mod reaction_rows;
 pub mod rows;
 pub mod surface;
 
