@@ -177,6 +177,10 @@ pub struct RawLimits {
     pub tool_speed: Option<f64>,
     /// `"urdf"`
     pub friction: Option<String>,
+    /// list of numbers (radial force, N) or tables `{ radial, axial }`
+    pub joint_force: Option<toml::Value>,
+    /// list of numbers (bending moment, N m)
+    pub joint_moment: Option<toml::Value>,
 }
 
 /// `[grid]`
@@ -375,6 +379,22 @@ pub struct Limits {
     pub tool_speed: Option<f64>,
     /// Coulomb friction and damping from the URDF `<dynamics>`.
     pub friction_from_urdf: bool,
+    /// Bearing-force limits per joint (`[limits] joint_force`).
+    pub joint_force: Option<Vec<JointForceLimit>>,
+    /// Largest bending moment per joint, N m (`[limits] joint_moment`;
+    /// `inf` where none).
+    pub joint_moment: Option<Vec<f64>>,
+}
+
+/// The force limits of one joint's bearing, N (`None`: no bound). Forces
+/// are those the joint transmits to its child body, split along the joint
+/// axis (see `pathdyn_core::robot::reactions::BearingLoads`).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct JointForceLimit {
+    /// Largest norm of the force perpendicular to the axis.
+    pub radial: Option<f64>,
+    /// Largest |force along the axis|.
+    pub axial: Option<f64>,
 }
 
 /// Limits per joint with the URDF's values filled in; `inf` where no bound.
@@ -392,6 +412,12 @@ pub struct ResolvedLimits {
     pub tool_speed: f64,
     /// Whether friction and damping of the chain count.
     pub friction: bool,
+    /// Largest radial (bearing) force per joint, N (`inf` where none).
+    pub joint_radial_force: Vec<f64>,
+    /// Largest |axial force| per joint, N (`inf` where none).
+    pub joint_axial_force: Vec<f64>,
+    /// Largest bending moment per joint, N m (`inf` where none).
+    pub joint_bending_moment: Vec<f64>,
 }
 
 /// `[boundary]`, checked: finite, >= 0.
@@ -878,6 +904,75 @@ fn per_joint(ctx: &Ctx, field: &str, v: toml::Value) -> Result<PerJoint, Problem
     }
 }
 
+/// A reaction bound: a number > 0 (`inf` for none), named by `field`.
+fn reaction_bound(ctx: &Ctx, field: &str, v: &toml::Value) -> Result<f64, ProblemError> {
+    let x = match v {
+        toml::Value::Float(f) => *f,
+        toml::Value::Integer(k) => *k as f64,
+        other => return Err(ctx.err(field, format!("must be a number, not {}", other.type_str()))),
+    };
+    if x.is_nan() || x <= 0.0 {
+        return Err(ctx.err(field, format!("must be > 0 (or inf for no bound), not {x}")));
+    }
+    Ok(x)
+}
+
+/// `[limits] joint_moment`: a non-empty list of bounds.
+fn joint_moment(ctx: &Ctx, v: toml::Value) -> Result<Vec<f64>, ProblemError> {
+    const FIELD: &str = "limits.joint_moment";
+    let toml::Value::Array(items) = v else {
+        return Err(ctx.err(FIELD, format!("must be a list of numbers (N m), not {}", v.type_str())));
+    };
+    if items.is_empty() {
+        return Err(ctx.err(FIELD, "must list one value per joint, not an empty list"));
+    }
+    items.iter().enumerate().map(|(i, x)| reaction_bound(ctx, &format!("{FIELD}[{i}]"), x)).collect()
+}
+
+/// `[limits] joint_force`: a non-empty list whose entries are a number (the
+/// radial bound) or a table with `radial` and/or `axial`.
+fn joint_force(ctx: &Ctx, v: toml::Value) -> Result<Vec<JointForceLimit>, ProblemError> {
+    const FIELD: &str = "limits.joint_force";
+    let toml::Value::Array(items) = v else {
+        return Err(ctx.err(FIELD, format!("must be a list (one entry per joint), not {}", v.type_str())));
+    };
+    if items.is_empty() {
+        return Err(ctx.err(FIELD, "must list one value per joint, not an empty list"));
+    }
+    let mut out = Vec::with_capacity(items.len());
+    for (i, item) in items.iter().enumerate() {
+        let field = format!("{FIELD}[{i}]");
+        let limit = match item {
+            toml::Value::Table(t) => {
+                let mut l = JointForceLimit::default();
+                for (k, x) in t {
+                    let f = format!("{field}.{k}");
+                    match k.as_str() {
+                        "radial" => l.radial = Some(reaction_bound(ctx, &f, x)?),
+                        "axial" => l.axial = Some(reaction_bound(ctx, &f, x)?),
+                        _ => return Err(ctx.err(f, format!("unknown field `{k}`, expected `radial` or `axial`"))),
+                    }
+                }
+                l
+            }
+            toml::Value::Float(_) | toml::Value::Integer(_) => {
+                JointForceLimit { radial: Some(reaction_bound(ctx, &field, item)?), axial: None }
+            }
+            other => {
+                return Err(ctx.err(
+                    field,
+                    format!(
+                        "must be a number (radial force, N) or a table {{ radial, axial }}, not {}",
+                        other.type_str()
+                    ),
+                ))
+            }
+        };
+        out.push(limit);
+    }
+    Ok(out)
+}
+
 fn check_limits(ctx: &Ctx, l: Option<RawLimits>, urdf_robot: bool) -> Result<Limits, ProblemError> {
     const NONE: &str =
         "at least one limit is required: torque, torque_min/torque_max, velocity, acceleration or tool_speed";
@@ -916,6 +1011,8 @@ fn check_limits(ctx: &Ctx, l: Option<RawLimits>, urdf_robot: bool) -> Result<Lim
         ctx.positive_all("limits.acceleration", a)?;
     }
     let tool_speed = l.tool_speed.map(|v| ctx.positive("limits.tool_speed", v)).transpose()?;
+    let joint_force = l.joint_force.map(|v| joint_force(ctx, v)).transpose()?;
+    let joint_moment = l.joint_moment.map(|v| joint_moment(ctx, v)).transpose()?;
     let friction_from_urdf = match l.friction.as_deref() {
         None => false,
         Some("urdf") => true,
@@ -935,7 +1032,15 @@ fn check_limits(ctx: &Ctx, l: Option<RawLimits>, urdf_robot: bool) -> Result<Lim
     if torque.is_none() && velocity.is_none() && l.acceleration.is_none() && tool_speed.is_none() {
         return Err(ctx.err("limits", NONE));
     }
-    Ok(Limits { torque, velocity, acceleration: l.acceleration, tool_speed, friction_from_urdf })
+    Ok(Limits {
+        torque,
+        velocity,
+        acceleration: l.acceleration,
+        tool_speed,
+        friction_from_urdf,
+        joint_force,
+        joint_moment,
+    })
 }
 
 impl Problem {
@@ -1021,6 +1126,14 @@ impl Problem {
         if let Some(a) = &l.acceleration {
             ctx.length("limits.acceleration", a, n, &what)?;
         }
+        if let Some(f) = &l.joint_force {
+            if f.len() != n {
+                return Err(ctx.err("limits.joint_force", format!("has {} values, but {what} has {n} joints", f.len())));
+            }
+        }
+        if let Some(m) = &l.joint_moment {
+            ctx.length("limits.joint_moment", m, n, &what)?;
+        }
         match &self.path {
             PathSpec::JointWaypoints { file, table } => {
                 if table.dof() != n {
@@ -1091,10 +1204,23 @@ impl Limits {
             Some(PerJoint::Values(v)) => v.clone(),
             Some(PerJoint::Urdf) => from_urdf("limits.velocity", |j| j.velocity, "velocity")?,
         };
-        let acceleration = self.acceleration.clone().unwrap_or(inf);
-        for (field, v) in
-            [("limits.torque", &torque_max), ("limits.velocity", &velocity), ("limits.acceleration", &acceleration)]
-        {
+        let acceleration = self.acceleration.clone().unwrap_or_else(|| inf.clone());
+        let force = |pick: fn(&JointForceLimit) -> Option<f64>| -> Vec<f64> {
+            match &self.joint_force {
+                None => inf.clone(),
+                Some(v) => v.iter().map(|l| pick(l).unwrap_or(f64::INFINITY)).collect(),
+            }
+        };
+        let joint_radial_force = force(|l| l.radial);
+        let joint_axial_force = force(|l| l.axial);
+        let joint_bending_moment = self.joint_moment.clone().unwrap_or(inf);
+        for (field, v) in [
+            ("limits.torque", &torque_max),
+            ("limits.velocity", &velocity),
+            ("limits.acceleration", &acceleration),
+            ("limits.joint_force", &joint_radial_force),
+            ("limits.joint_moment", &joint_bending_moment),
+        ] {
             if v.len() != n {
                 return Err(ctx.err(field, format!("has {} values, but the chain has {n} joints", v.len())));
             }
@@ -1106,6 +1232,9 @@ impl Limits {
             acceleration,
             tool_speed: self.tool_speed.unwrap_or(f64::INFINITY),
             friction: self.friction_from_urdf,
+            joint_radial_force,
+            joint_axial_force,
+            joint_bending_moment,
         })
     }
 }
@@ -1178,6 +1307,8 @@ mod tests {
             acceleration: None,
             tool_speed: None,
             friction_from_urdf: false,
+            joint_force: None,
+            joint_moment: None,
         };
         let mut j = [JointLimits::default(); 2];
         j[0].effort = 10.0;
@@ -1200,6 +1331,55 @@ mod tests {
         assert_eq!(e.field, "path.type", "{e:?}");
         let e = parse("[robot]\nbuiltin = \"vertical-arm\"\n[path]\ntype = \"line\"\nfrom = [0, 0").unwrap_err();
         assert!(e.field.is_empty() && e.reason.starts_with("not valid TOML"), "{e:?}");
+    }
+
+    #[test]
+    fn joint_reaction_limits_take_numbers_or_tables() {
+        let lim = "[limits]\ntorque = [25, 120, 40]\njoint_force = [300, { radial = 500.0, axial = 800 }, {}]\n\
+                   joint_moment = [90.0, inf, 40]\n[grid]\npoints = 10\n";
+        let p = parse(&format!("{ARM}{CIRCLE}{lim}")).unwrap();
+        let f = p.limits.joint_force.clone().unwrap();
+        assert_eq!(f[0], JointForceLimit { radial: Some(300.0), axial: None });
+        assert_eq!(f[1], JointForceLimit { radial: Some(500.0), axial: Some(800.0) });
+        assert_eq!(f[2], JointForceLimit::default());
+        assert_eq!(p.limits.joint_moment, Some(vec![90.0, f64::INFINITY, 40.0]));
+        let r = p.limits.resolve(Path::new("p.toml"), &[JointLimits::default(); 3]).unwrap();
+        assert_eq!(r.joint_radial_force, vec![300.0, 500.0, f64::INFINITY]);
+        assert_eq!(r.joint_axial_force, vec![f64::INFINITY, 800.0, f64::INFINITY]);
+        assert_eq!(r.joint_bending_moment, vec![90.0, f64::INFINITY, 40.0]);
+        // without them: no bound anywhere
+        let p = parse(&format!("{ARM}{CIRCLE}[limits]\ntorque = [25, 120, 40]\n[grid]\npoints = 10\n")).unwrap();
+        let r = p.limits.resolve(Path::new("p.toml"), &[JointLimits::default(); 3]).unwrap();
+        assert!(r.joint_radial_force.iter().chain(&r.joint_bending_moment).all(|v| v.is_infinite()));
+    }
+
+    #[test]
+    fn bad_joint_reaction_limits_are_named() {
+        let case = |lim: &str| {
+            parse(&format!("{ARM}{CIRCLE}[limits]\ntorque = [25, 120, 40]\n{lim}\n[grid]\npoints = 10\n")).unwrap_err()
+        };
+        let e = case("joint_force = [300, -1, 2]");
+        assert_eq!((e.field.as_str(), e.line), ("limits.joint_force[1]", Some(11)), "{e:?}");
+        let e = case("joint_force = [300, { radial = 5, thrust = 2 }, 2]");
+        assert_eq!(e.field, "limits.joint_force[1].thrust", "{e:?}");
+        assert!(e.reason.contains("unknown field"), "{}", e.reason);
+        let e = case("joint_force = [300, { axial = nan }, 2]");
+        assert_eq!(e.field, "limits.joint_force[1].axial", "{e:?}");
+        let e = case("joint_force = [300, \"big\", 2]");
+        assert_eq!(e.field, "limits.joint_force[1]", "{e:?}");
+        let e = case("joint_force = 300");
+        assert_eq!(e.field, "limits.joint_force", "{e:?}");
+        let e = case("joint_force = []");
+        assert!(e.reason.contains("empty"), "{e:?}");
+        let e = case("joint_force = [1, 2]");
+        assert_eq!(e.field, "limits.joint_force", "{e:?}");
+        assert!(e.reason.contains("has 2 values") && e.reason.contains("3 joints"), "{}", e.reason);
+        let e = case("joint_moment = [1, 0, 2]");
+        assert_eq!(e.field, "limits.joint_moment[1]", "{e:?}");
+        let e = case("joint_moment = [1, 2, 3, 4]");
+        assert_eq!(e.field, "limits.joint_moment", "{e:?}");
+        let e = case("joint_moment = \"urdf\"");
+        assert_eq!(e.field, "limits.joint_moment", "{e:?}");
     }
 
     #[test]
