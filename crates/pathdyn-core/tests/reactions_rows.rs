@@ -10,7 +10,7 @@ use pathdyn_core::robot::builtin::VerticalArm;
 use pathdyn_core::robot::reactions::{
     joint_wrenches, radial_basis, reaction_coefficients, BearingLoads, ReactionWorkspace,
 };
-use pathdyn_core::space::reaction_rows::{reaction_rows, ReactionLimit, DEFAULT_SIDES};
+use pathdyn_core::space::reaction_rows::{limits_from_bounds, reaction_rows, ReactionLimit, DEFAULT_SIDES};
 use pathdyn_core::space::rows::RowError;
 use pathdyn_core::space::{ConstraintSet, Limit, Side};
 
@@ -158,4 +158,26 @@ fn bad_input_is_an_error() {
     let inf = [ReactionLimit::RadialForce { joint: 1, max: f64::INFINITY }];
     reaction_rows(&mut cs, &chain, &rc, &inf, 4).unwrap();
     assert!(cs.hi.iter().all(|h| *h == f64::INFINITY));
+}
+
+#[test]
+fn per_joint_bounds_become_limits_without_the_infinite_ones() {
+    let inf = f64::INFINITY;
+    let l = limits_from_bounds(&[300.0, inf, 200.0], &[inf, 800.0, inf], &[inf, inf, 40.0]);
+    assert_eq!(
+        l,
+        vec![
+            ReactionLimit::RadialForce { joint: 0, max: 300.0 },
+            ReactionLimit::AxialForce { joint: 1, max: 800.0 },
+            ReactionLimit::RadialForce { joint: 2, max: 200.0 },
+            ReactionLimit::BendingMoment { joint: 2, max: 40.0 },
+        ]
+    );
+    assert!(limits_from_bounds(&[inf; 3], &[inf; 3], &[inf; 3]).is_empty());
+    // a NaN is kept so that reaction_rows reports it
+    let (chain, samples) = setup(3);
+    let rc = reaction_coefficients(&chain, &samples).unwrap();
+    let mut cs = ConstraintSet::new(samples.s.clone());
+    let l = limits_from_bounds(&[f64::NAN], &[], &[]);
+    assert!(matches!(reaction_rows(&mut cs, &chain, &rc, &l, 8), Err(RowError::Bounds { joint: 0, .. })));
 }

@@ -94,6 +94,28 @@ impl ReactionLimit {
     }
 }
 
+/// The limits of per-joint bounds as the problem file gives them (one value
+/// per joint each, `inf` for no bound): radial force, axial force and bending
+/// moment. Infinite bounds give no limit (and no rows); a slice shorter than
+/// the others simply bounds fewer joints.
+pub fn limits_from_bounds(radial_force: &[f64], axial_force: &[f64], bending_moment: &[f64]) -> Vec<ReactionLimit> {
+    let mut out = Vec::new();
+    let n = radial_force.len().max(axial_force.len()).max(bending_moment.len());
+    let get = |v: &[f64], j: usize| v.get(j).copied().filter(|x| !(x.is_infinite() && *x > 0.0));
+    for joint in 0..n {
+        if let Some(max) = get(radial_force, joint) {
+            out.push(ReactionLimit::RadialForce { joint, max });
+        }
+        if let Some(max) = get(axial_force, joint) {
+            out.push(ReactionLimit::AxialForce { joint, max });
+        }
+        if let Some(max) = get(bending_moment, joint) {
+            out.push(ReactionLimit::BendingMoment { joint, max });
+        }
+    }
+    out
+}
+
 /// What one appended row is (rows are appended in the order of the limits
 /// given, K consecutive rows for a norm bound).
 #[derive(Clone, Copy, Debug, PartialEq)]
