@@ -193,4 +193,6 @@ pub enum PlotKind {
     Path3d,
     /// Joint torques taken by the tip contact (`[constraint]`), the seed's Fig. 14.
     ConstraintTorques,
+    /// Radial bearing force of every joint along the motion, with its limit.
+    JointLoads,
 }

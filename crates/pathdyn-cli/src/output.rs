@@ -76,6 +76,12 @@ pub struct ResultJson {
     /// each of its directions, N [N][k].
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub constraint_force: Vec<Vec<f64>>,
+    /// The reaction wrench every joint transmits at every grid point
+    /// [N][n][6]: the force (x, y, z) the parent body exerts on body j and the
+    /// moment (x, y, z) about the origin of body j's frame, both in body j's
+    /// frame (the driven component is the torque or force along the axis).
+    #[serde(default)]
+    pub reactions: Vec<Vec<[f64; 6]>>,
     /// With `--simulate`: the forward simulation of the computed torques.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simulation: Option<SimulationJson>,
@@ -212,6 +218,9 @@ pub struct CheckJson {
     pub violations: Vec<ViolationJson>,
     /// Torques along the profile [N][n].
     pub torque: Vec<Vec<f64>>,
+    /// Joint reaction wrenches along the profile [N][n][6] (as in a result).
+    #[serde(default)]
+    pub reactions: Vec<Vec<[f64; 6]>>,
 }
 
 /// Pretty JSON of any of the result structs, with a final newline. Fails

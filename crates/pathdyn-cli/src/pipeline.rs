@@ -24,6 +24,7 @@ use pathdyn_core::pipeline::{Method as CoreMethod, Solved};
 use pathdyn_core::projection::constraint::{constraint_forces, ConstraintForces};
 use pathdyn_core::projection::Coefficients;
 use pathdyn_core::robot::kinematics::{body_poses, tip_pose};
+use pathdyn_core::robot::reactions::{reaction_coefficients, BearingLoads, ReactionCoefficients};
 use pathdyn_core::robot::{urdf, Chain};
 use pathdyn_core::sim::{simulate, SimOptions};
 use pathdyn_core::solve::check::{check as check_profile, resample_speed};
@@ -35,6 +36,7 @@ use pathdyn_core::space::mobility::max_velocity_curve;
 use pathdyn_core::space::mobility::{edge_name, MobilitySpace, SpaceError};
 use pathdyn_core::space::polygon::EdgeTag;
 use pathdyn_core::space::polygon::PolygonBuilder;
+use pathdyn_core::space::reaction_rows::{limits_from_bounds, reaction_rows, DEFAULT_SIDES};
 use pathdyn_core::space::surface::{gamma_series, ruled_mesh};
 use pathdyn_core::space::{ConstraintSet, Side};
 use pathdyn_core::JointSeries;
@@ -204,6 +206,8 @@ pub struct Projected {
     pub cartesian: Option<CartesianSamples>,
     /// Stage timings.
     pub timings: Timings,
+    /// Joint reaction coefficients, once computed.
+    pub reactions: Option<ReactionCoefficients>,
 }
 
 /// The stages up to the coefficients.
@@ -214,7 +218,7 @@ pub fn project(problem: &Problem) -> Result<Projected> {
     let input = timings.time("path", || path_input(problem, &chain))?;
     let (coeffs, cartesian) =
         core_pipeline::project(&chain, &input, problem.grid_points, &mut timings).map_err(kinematic_error)?;
-    Ok(Projected { chain, limits, coeffs, cartesian, timings })
+    Ok(Projected { chain, limits, coeffs, cartesian, timings, reactions: None })
 }
 
 /// `pathdyn coefficients`: the projected dynamics.
@@ -246,6 +250,8 @@ pub struct Solution {
     pub motion: Motion,
     /// The forces of the tip contact (`[constraint]`), when there is one.
     pub contact: Option<ConstraintForces>,
+    /// The reaction wrench of every joint at every grid point.
+    pub joint_wrenches: Vec<Vec<[f64; 6]>>,
 }
 
 fn method(problem: &Problem) -> CoreMethod {
@@ -281,7 +287,9 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
             .map_err(|e| field_error(problem, "constraint.tip_normals", e))?;
         Some(forces)
     };
-    Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact })
+    let rc = reactions(&mut projected)?;
+    let joint_wrenches = projected.timings.time("reactions_along", || wrenches_along(&rc, &motion));
+    Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact, joint_wrenches })
 }
 
 /// `pathdyn solve`: the time-optimal motion. `timings_ms.total` is the sum
@@ -339,6 +347,7 @@ pub fn result_json(sol: &Solution, total_ms: f64) -> ResultJson {
             .as_ref()
             .map(|c| along(&c.lambda_beta, &c.lambda_gamma, &m.sd))
             .unwrap_or_default(),
+        reactions: sol.joint_wrenches.clone(),
         simulation: None,
         timings_ms: crate::output::Timings { total: total_ms, stages },
     }
@@ -391,14 +400,41 @@ pub fn limit_spec(p: &Projected) -> LimitSpec {
     }
 }
 
-/// The constraint rows of a projected problem.
+/// The constraint rows of a projected problem, joint-load limits included.
 pub fn constraints(p: &mut Projected) -> Result<ConstraintSet> {
     let spec = limit_spec(p);
-    let cs = p
+    let mut cs = p
         .timings
         .time("constraints", || core_pipeline::constraint_set(&p.chain, &p.coeffs, p.cartesian.as_ref(), &spec))
         .map_err(|e| anyhow::anyhow!("constraint rows: {e}"))?;
+    let l = &p.limits;
+    let loads = limits_from_bounds(&l.joint_radial_force, &l.joint_axial_force, &l.joint_bending_moment);
+    if !loads.is_empty() {
+        let rc = reactions(p)?;
+        p.timings
+            .time("reaction_rows", || reaction_rows(&mut cs, &p.chain, &rc, &loads, DEFAULT_SIDES))
+            .map_err(|e| anyhow::anyhow!("joint-load rows: {e}"))?;
+    }
     Ok(cs)
+}
+
+/// The joint reaction coefficients on the grid (computed once, kept).
+pub fn reactions(p: &mut Projected) -> Result<ReactionCoefficients> {
+    if p.reactions.is_none() {
+        let rc = p
+            .timings
+            .time("reactions", || reaction_coefficients(&p.chain, &p.coeffs.joints))
+            .map_err(|e| anyhow::anyhow!("joint reactions: {e}"))?;
+        p.reactions = Some(rc);
+    }
+    Ok(p.reactions.clone().expect("just set"))
+}
+
+/// The reaction wrenches along a motion, [N][n][6] (force xyz, moment xyz
+/// about the origin of body j's frame, in body j's frame).
+fn wrenches_along(rc: &ReactionCoefficients, m: &Motion) -> Vec<Vec<[f64; 6]>> {
+    let sd2: Vec<f64> = m.sd.iter().map(|v| v * v).collect();
+    rc.along(&m.sdd, &sd2).map(|flat| flat.chunks(rc.dof).map(|c| c.to_vec()).collect()).unwrap_or_default()
 }
 
 /// An empty polygon means the path cannot be followed (exit 3).
@@ -493,7 +529,9 @@ pub fn check(problem: &Problem, profile: &SpeedProfile) -> Result<CheckJson> {
     let report = check_profile(&cs, &given);
     let coulomb = limit_spec(&p).coulomb;
     let m = motion(&p.coeffs, &given, coulomb.as_deref());
+    let rc = reactions(&mut p)?;
     Ok(CheckJson {
+        reactions: wrenches_along(&rc, &m),
         feasible: report.feasible,
         violations: report
             .violations
@@ -659,6 +697,29 @@ fn draw_kind(kind: PlotKind, problem: &Problem, sol: &Solution, r: &ResultJson, 
                 &r.t,
                 &torque_curves(r, Some(&sol.projected.limits), &names),
             )?,
+            PlotKind::JointLoads => {
+                let chain = &sol.projected.chain;
+                let l = &sol.projected.limits;
+                let mut curves = Vec::new();
+                for (j, joint) in chain.joints.iter().enumerate() {
+                    let loads: Vec<BearingLoads> =
+                        sol.joint_wrenches.iter().map(|w| BearingLoads::of(&joint.axis, &w[j])).collect();
+                    let lim = |v: f64| v.is_finite().then_some((f64::NEG_INFINITY, v));
+                    curves.push(JointCurve {
+                        name: format!("radial force {j} ({})", names[j]),
+                        values: loads.iter().map(|b| b.radial_norm()).collect(),
+                        limits: l.joint_radial_force.get(j).copied().and_then(lim),
+                    });
+                }
+                plot::torques(
+                    f,
+                    "Radial bearing force of every joint along the motion",
+                    "t [s]",
+                    "force [N]",
+                    &r.t,
+                    &curves,
+                )?
+            }
             PlotKind::ConstraintTorques => {
                 if r.constraint_torque.is_empty() {
                     anyhow::bail!(
@@ -716,6 +777,7 @@ pub fn standard_plots(problem: &Problem, sol: &Solution, dir: &Path) -> Result<V
         (PlotKind::Extremals, "extremals"),
         (PlotKind::Torques, "torques"),
         (PlotKind::Path3d, "path3d"),
+        (PlotKind::JointLoads, "joint-loads"),
         (PlotKind::ConstraintTorques, "constraint-torques"),
     ] {
         if kind == PlotKind::ConstraintTorques && sol.contact.is_none() {

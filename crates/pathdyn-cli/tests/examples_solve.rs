@@ -177,3 +177,33 @@ fn space_coefficients_and_plots_of_an_example() {
     ok(&run(&["plot", "torques", result.to_str().unwrap(), "-o", from_result.to_str().unwrap()]), "plot");
     assert!(fs::read_to_string(&from_result).unwrap().contains("<svg"));
 }
+
+#[test]
+fn a_bearing_force_limit_slows_the_motion_and_holds_along_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("fig10");
+    ok(&run(&["examples", "fig10-horizontal-circle", "--out", dir.to_str().unwrap()]), "examples");
+    let problem = dir.join("problem.toml");
+    let free = dir.join("free.json");
+    ok(&run(&["solve", problem.to_str().unwrap(), "-o", free.to_str().unwrap()]), "solve");
+    let text = fs::read_to_string(&problem).unwrap();
+    let limited_text = text.replace("[limits]\n", "[limits]\njoint_force = [inf, 200.0, inf]\n");
+    assert_ne!(text, limited_text);
+    fs::write(&problem, limited_text).unwrap();
+    let limited = dir.join("limited.json");
+    ok(&run(&["solve", problem.to_str().unwrap(), "-o", limited.to_str().unwrap()]), "solve limited");
+    let (f, l) = (read(&free), read(&limited));
+    let radial = |r: &Value| -> f64 {
+        // Joint 1 turns about y: its radial (bearing) force is the x-z part.
+        r["reactions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|w| w[1][0].as_f64().unwrap().hypot(w[1][2].as_f64().unwrap()))
+            .fold(0.0, f64::max)
+    };
+    assert!(radial(&f) > 200.0, "the free motion must load the bearing beyond the limit for the test to mean anything");
+    assert!(radial(&l) <= 200.0 * (1.0 + 1e-9), "radial force {} above 200 N", radial(&l));
+    let (tf, tl) = (f["duration"].as_f64().unwrap(), l["duration"].as_f64().unwrap());
+    assert!(tl > tf, "limited {tl} s not slower than free {tf} s");
+}

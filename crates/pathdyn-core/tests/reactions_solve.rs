@@ -23,92 +23,9 @@ use pathdyn_core::space::reaction_rows::{reaction_rows, ReactionLimit, DEFAULT_S
 use pathdyn_core::space::rows::{torque_rows, velocity_rows};
 use pathdyn_core::space::ConstraintSet;
 
-/// Bisection steps for the largest controllable x (relative resolution
-/// 2^-60 of the bracket, far below the check's 1e-9).
-const BISECT: usize = 60;
-/// Slack when comparing an interval's ends in the forward pass: rounding of
-/// the bisection result, relative to the values compared.
-const SLACK: f64 = 1e-9;
-
-/// The admissible u at point i for a given x, or None.
-fn u_interval(cs: &ConstraintSet, i: usize, x: f64) -> Option<(f64, f64)> {
-    let r = cs.rows(i);
-    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    for k in 0..r.len() {
-        let rest = r.beta[k] * x + r.gamma[k];
-        let a = r.alpha[k];
-        if a == 0.0 {
-            if rest < r.lo[k] || rest > r.hi[k] {
-                return None;
-            }
-        } else {
-            let (l, h) = ((r.lo[k] - rest) / a, (r.hi[k] - rest) / a);
-            let (l, h) = if a > 0.0 { (l, h) } else { (h, l) };
-            lo = lo.max(l);
-            hi = hi.min(h);
-        }
-    }
-    (lo <= hi).then_some((lo, hi))
-}
-
-fn intersect(a: Option<(f64, f64)>, b: Option<(f64, f64)>) -> Option<(f64, f64)> {
-    let ((l1, h1), (l2, h2)) = (a?, b?);
-    let (l, h) = (l1.max(l2), h1.min(h2));
-    (l <= h).then_some((l, h))
-}
-
-/// The admissible u at point i (and, for the last interval, at the end
-/// point with x_end) that take x into [t_lo, t_hi] at point i+1.
-fn step(cs: &ConstraintSet, i: usize, x: f64, t: (f64, f64), x_end: f64) -> Option<(f64, f64)> {
-    let n = cs.points();
-    let ds = cs.s[i + 1] - cs.s[i];
-    let mut iv = u_interval(cs, i, x);
-    if i + 2 == n {
-        iv = intersect(iv, u_interval(cs, n - 1, x_end));
-    }
-    intersect(iv, Some(((t.0 - x) / ds, (t.1 - x) / ds)))
-}
-
+/// The time-optimal profile by the reachability solver.
 fn time_optimal(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Profile {
-    let n = cs.points();
-    let x_end = end_speed * end_speed;
-    let target = |i: usize, top: f64| if i + 1 == n - 1 { (x_end, x_end) } else { (0.0, top) };
-    // Backward: the largest controllable x at every point (the set is an
-    // interval containing 0 here: the arm can rest anywhere on the path).
-    let mut xb = vec![0.0; n];
-    xb[n - 1] = x_end;
-    for i in (0..n - 1).rev() {
-        let t = target(i, xb[i + 1]);
-        let ok = |x: f64| step(cs, i, x, t, x_end).is_some();
-        assert!(ok(0.0), "rest is not controllable at point {i}");
-        let mut hi = 1.0;
-        while ok(hi) {
-            hi *= 2.0;
-            assert!(hi < 1e9, "unbounded speed at point {i}");
-        }
-        let mut lo = 0.0;
-        for _ in 0..BISECT {
-            let mid = 0.5 * (lo + hi);
-            if ok(mid) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
-        }
-        xb[i] = lo;
-    }
-    // Forward: the largest u that stays controllable.
-    let mut x = vec![0.0; n];
-    x[0] = (start_speed * start_speed).min(xb[0]);
-    for i in 0..n - 1 {
-        let ds = cs.s[i + 1] - cs.s[i];
-        let t = target(i, xb[i + 1]);
-        let (_, uhi) = step(cs, i, x[i], t, x_end)
-            .or_else(|| step(cs, i, x[i] * (1.0 - SLACK), t, x_end))
-            .unwrap_or_else(|| panic!("forward pass stuck at point {i}"));
-        x[i + 1] = if i + 2 == n { x_end } else { (x[i] + uhi * ds).clamp(0.0, xb[i + 1]) };
-    }
-    Profile { s: cs.s.clone(), x }
+    pathdyn_core::solve::reachability::solve(cs, start_speed, end_speed).expect("feasible").profile
 }
 
 #[test]
