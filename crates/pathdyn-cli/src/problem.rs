@@ -374,7 +374,7 @@ pub enum TorqueLimits {
     },
 }
 
-/// `[limits]`, checked (all numbers finite; bounds positive; at least one given).
+/// `[limits]`, checked (all numbers finite; bounds >= 0; at least one given).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Limits {
     /// Driving torques.
@@ -480,12 +480,16 @@ impl Ctx<'_> {
         Ok(())
     }
 
-    fn positive_all(&self, field: &str, v: &[f64]) -> Result<(), ProblemError> {
+    /// Every value finite and >= 0. A bound of 0 is allowed:
+    /// `|tau_i| <= 0` or `|qd_i| <= 0` is a limit like any other (the
+    /// spec's rows), and whether the path can be followed within it is the
+    /// solver's answer (exit 3 when the joint needs it), not an invalid file.
+    fn non_negative_all(&self, field: &str, v: &[f64]) -> Result<(), ProblemError> {
         if v.is_empty() {
             return Err(self.err(field, "must list one value per joint, not an empty list"));
         }
         for (i, &x) in v.iter().enumerate() {
-            self.positive(&format!("{field}[{i}]"), x)?;
+            self.non_negative(&format!("{field}[{i}]"), x)?;
         }
         Ok(())
     }
@@ -886,7 +890,7 @@ fn per_joint(ctx: &Ctx, field: &str, v: toml::Value) -> Result<PerJoint, Problem
                 };
                 out.push(x);
             }
-            ctx.positive_all(field, &out)?;
+            ctx.non_negative_all(field, &out)?;
             Ok(PerJoint::Values(out))
         }
         other => Err(ctx.err(field, format!("must be a list of numbers or \"urdf\", not {}", other.type_str()))),
@@ -928,9 +932,9 @@ fn check_limits(ctx: &Ctx, l: Option<RawLimits>, urdf_robot: bool) -> Result<Lim
     };
     let velocity = l.velocity.map(|v| per_joint(ctx, "limits.velocity", v)).transpose()?;
     if let Some(a) = &l.acceleration {
-        ctx.positive_all("limits.acceleration", a)?;
+        ctx.non_negative_all("limits.acceleration", a)?;
     }
-    let tool_speed = l.tool_speed.map(|v| ctx.positive("limits.tool_speed", v)).transpose()?;
+    let tool_speed = l.tool_speed.map(|v| ctx.non_negative("limits.tool_speed", v)).transpose()?;
     let friction_from_urdf = match l.friction.as_deref() {
         None => false,
         Some("urdf") => true,
