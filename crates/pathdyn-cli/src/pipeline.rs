@@ -205,6 +205,41 @@ pub struct Projected {
     pub timings: Timings,
 }
 
+/// A joint path may reach past a URDF position limit by this much (rad or
+/// m) before it counts as crossing it: a waypoint placed exactly on the
+/// limit comes back from the spline with a rounding error of a few ulps.
+pub const POSITION_LIMIT_SLACK: f64 = 1e-9;
+
+/// A joint-waypoint path must stay within the joints' position limits (the
+/// URDF's `lower`/`upper`, carried with the chain): the first grid point
+/// where a joint is outside is where the path cannot be followed (exit 3).
+/// Cartesian paths get the same check from the inverse kinematics.
+fn check_position_limits(chain: &Chain, coeffs: &Coefficients) -> Result<()> {
+    let s = coeffs.s();
+    for (i, q) in coeffs.joints.q.rows().enumerate() {
+        for (j, (&qj, joint)) in q.iter().zip(&chain.joints).enumerate() {
+            let l = &joint.limits;
+            let (side, bound) = if qj < l.lower - POSITION_LIMIT_SLACK {
+                ("below its lower", l.lower)
+            } else if qj > l.upper + POSITION_LIMIT_SLACK {
+                ("above its upper", l.upper)
+            } else {
+                continue;
+            };
+            let reason = format!("joint {j} (`{}`) is at q = {qj}, {side} position limit {bound}", joint.name);
+            return Err(InfeasibleError(Infeasible {
+                s: s[i],
+                index: i,
+                joint: Some(j),
+                limit: "position".into(),
+                reason,
+            })
+            .into());
+        }
+    }
+    Ok(())
+}
+
 /// The stages up to the coefficients.
 pub fn project(problem: &Problem) -> Result<Projected> {
     let (chain, limits) = robot(problem)?;
@@ -212,6 +247,9 @@ pub fn project(problem: &Problem) -> Result<Projected> {
     let input = timings.time("path", || path_input(problem, &chain))?;
     let (coeffs, cartesian) =
         core_pipeline::project(&chain, &input, problem.grid_points, &mut timings).map_err(kinematic_error)?;
+    if matches!(input, PathInput::Joint(_)) {
+        check_position_limits(&chain, &coeffs)?;
+    }
     Ok(Projected { chain, limits, coeffs, cartesian, timings })
 }
 
@@ -267,6 +305,7 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
         .timings
         .time("solve", || core_pipeline::solve_profile(&cs, method(problem), b.start_speed, b.end_speed))
         .map_err(InfeasibleError)?;
+    stalled(problem, &cs, &solved.profile)?;
     let coulomb = limit_spec(&projected).coulomb;
     let motion = projected.timings.time("motion", || motion(&projected.coeffs, &solved.profile, coulomb.as_deref()));
     let contact = if problem.tip_normals.is_empty() {
@@ -280,6 +319,54 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
         Some(forces)
     };
     Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact })
+}
+
+/// A profile that rests (x = 0) on a whole grid step never gets past it:
+/// its duration is infinite. The solvers return such a profile when a limit
+/// holds sd at 0 (a zero speed limit on a joint the path moves) or when the
+/// grid is too coarse to leave a boundary at rest (two points, both speeds
+/// 0). The first is infeasible (exit 3, naming the row that allows no
+/// x > 0 there), the second an invalid grid (exit 2).
+fn stalled(problem: &Problem, cs: &ConstraintSet, profile: &Profile) -> Result<()> {
+    let x = &profile.x;
+    let Some(i) = (0..x.len().saturating_sub(1)).find(|&i| x[i] <= 0.0 && x[i + 1] <= 0.0) else {
+        return Ok(());
+    };
+    // A row that no x > 0 satisfies at either end of the step (u = 0).
+    let tiny = f64::MIN_POSITIVE.sqrt();
+    for k in [i, i + 1] {
+        let rows = cs.rows(k);
+        for r in 0..rows.len() {
+            let v = rows.value(r, 0.0, tiny);
+            let side = if v > rows.hi[r] {
+                Side::Upper
+            } else if v < rows.lo[r] {
+                Side::Lower
+            } else {
+                continue;
+            };
+            let tag = &cs.tags[r];
+            let reason = "no speed sd > 0 is allowed here, so the motion cannot pass".to_string();
+            return Err(InfeasibleError(Infeasible {
+                s: cs.s[k],
+                index: k,
+                joint: tag.joint,
+                limit: tag.limit_name(side),
+                reason,
+            })
+            .into());
+        }
+    }
+    Err(field_error(
+        problem,
+        "grid.points",
+        format!(
+            "is too coarse: the motion rests (sd = 0) on the whole grid step from s = {} to s = {} and never \
+             passes it; use more points (or a boundary speed > 0)",
+            cs.s[i],
+            cs.s[i + 1]
+        ),
+    ))
 }
 
 /// `pathdyn solve`: the time-optimal motion. `timings_ms.total` is the sum
