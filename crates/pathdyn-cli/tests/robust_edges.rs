@@ -523,7 +523,7 @@ fn a_grid_of_ten_to_the_five_points_solves_in_bounded_memory() {
 }
 
 #[test]
-#[ignore = "10^6 grid points: about a minute in the debug profile; run with --ignored (or --release)"]
+#[ignore = "10^6 grid points: 17 s but a peak RSS of about 1.8 GiB (a 364 MiB result); run alone with --ignored"]
 fn a_grid_of_ten_to_the_six_points_solves_in_bounded_memory() {
     big_grid(1_000_000);
 }
