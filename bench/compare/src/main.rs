@@ -1,1 +1,410 @@
-fn main() {}
+//! Side-by-side timing of pathdyn and copp's TOPP2-RA on the Panda problems
+//! of issue 8, and pathdyn's scaling in N. See bench/compare/README.md.
+//!
+//! Subcommands (all print a table and write JSON under `--out`):
+//! - `run`: problems `va` (velocity + acceleration) and `tva` (torque +
+//!   velocity + acceleration) at N = 100, 1000, 10 000: writes the grid
+//!   samples `panda_N<N>.csv` that the Python tools read, times pathdyn
+//!   and copp (median of `--reps` runs), writes `rust.json`;
+//! - `scale`: pathdyn's whole `tva` pipeline at N = 100 .. 10^6: median
+//!   time and peak heap (counting allocator), writes `scale.json`;
+//! - `once N`: one `tva` pipeline at N (for `/usr/bin/time -v`, `perf`).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::RefCell;
+use std::fmt::Write as _;
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use copp::robot::{Robot, RobotBasic, RobotTorque};
+use copp::solver::topp2_ra::{s_to_t_topp2, topp2_ra, ReachSet2OptionsBuilder, Topp2ProblemBuilder};
+use nalgebra::DMatrixView;
+use pathdyn_core::path::{JointPath, JointSamples};
+use pathdyn_core::projection::coefficients;
+use pathdyn_core::robot::dynamics::{rnea, Workspace};
+use pathdyn_core::robot::urdf::load_chain;
+use pathdyn_core::robot::Chain;
+use pathdyn_core::solve::reachability;
+use pathdyn_core::space::constraints::ConstraintSet;
+use pathdyn_core::space::rows::{acceleration_rows, torque_rows, velocity_rows};
+
+// ---------------------------------------------------------------------------
+// Peak heap: a counting allocator around the system one.
+
+struct Counting;
+static CURRENT: AtomicUsize = AtomicUsize::new(0);
+static PEAK: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
+        let p = unsafe { System.alloc(l) };
+        if !p.is_null() {
+            let now = CURRENT.fetch_add(l.size(), Ordering::Relaxed) + l.size();
+            PEAK.fetch_max(now, Ordering::Relaxed);
+        }
+        p
+    }
+    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
+        unsafe { System.dealloc(p, l) };
+        CURRENT.fetch_sub(l.size(), Ordering::Relaxed);
+    }
+    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
+        let q = unsafe { System.realloc(p, l, new) };
+        if !q.is_null() {
+            if new >= l.size() {
+                let now = CURRENT.fetch_add(new - l.size(), Ordering::Relaxed) + (new - l.size());
+                PEAK.fetch_max(now, Ordering::Relaxed);
+            } else {
+                CURRENT.fetch_sub(l.size() - new, Ordering::Relaxed);
+            }
+        }
+        q
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Heap bytes in use above what was live when `f` started, at its peak.
+fn peak_heap<T>(f: impl FnOnce() -> T) -> (T, usize) {
+    let base = CURRENT.load(Ordering::Relaxed);
+    PEAK.store(base, Ordering::Relaxed);
+    let out = f();
+    (out, PEAK.load(Ordering::Relaxed) - base)
+}
+
+// ---------------------------------------------------------------------------
+// The problem: Panda, joint waypoints, limits from the URDF.
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../..")
+}
+
+struct Panda {
+    chain: Chain,
+    /// The parsed waypoints (s, q rows), as a problem file's CSV gives them.
+    s: Vec<f64>,
+    q: Vec<Vec<f64>>,
+    tau: Vec<f64>,
+    vel: Vec<f64>,
+    acc: Vec<f64>,
+}
+
+fn panda() -> Panda {
+    let chain = load_chain(&root().join("robots/panda.urdf"), Some("panda_link0"), Some("panda_hand_tcp"))
+        .expect("robots/panda.urdf loads");
+    let text = std::fs::read_to_string(root().join("bench/compare/data/panda_waypoints.csv")).expect("waypoints");
+    let (mut s, mut q) = (Vec::new(), Vec::new());
+    for line in text.lines().skip(1).filter(|l| !l.trim().is_empty()) {
+        let v: Vec<f64> = line.split(',').map(|x| x.trim().parse().expect("number")).collect();
+        s.push(v[0]);
+        q.push(v[1..].to_vec());
+    }
+    let lim = |f: fn(&pathdyn_core::robot::JointLimits) -> f64| chain.joints.iter().map(|j| f(&j.limits)).collect();
+    let (tau, vel, acc) = (lim(|l| l.effort), lim(|l| l.velocity), lim(|l| l.acceleration));
+    Panda { chain, s, q, tau, vel, acc }
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Kind {
+    /// Velocity + acceleration.
+    Va,
+    /// Torque + velocity + acceleration.
+    Tva,
+}
+
+impl Kind {
+    fn name(self) -> &'static str {
+        match self {
+            Kind::Va => "va",
+            Kind::Tva => "tva",
+        }
+    }
+}
+
+fn neg(v: &[f64]) -> Vec<f64> {
+    v.iter().map(|x| -x).collect()
+}
+
+/// pathdyn, everything from the parsed waypoints to the duration; stage
+/// times (ms) into `t` when given.
+fn pathdyn_pipeline(p: &Panda, kind: Kind, n: usize, t: Option<&mut [f64; 5]>) -> f64 {
+    let t0 = Instant::now();
+    let jp = JointPath::new(&p.s, &p.q).expect("waypoints");
+    let joints = jp.sample(n).expect("points");
+    let t1 = Instant::now();
+    let mut cs = ConstraintSet::new(joints.s.clone());
+    let (t2, cs) = match kind {
+        Kind::Tva => {
+            let co = coefficients(&p.chain, joints);
+            let t2 = Instant::now();
+            torque_rows(&mut cs, &co.a, &co.b, &co.c, &neg(&p.tau), &p.tau, None, None).expect("rows");
+            velocity_rows(&mut cs, &co.joints.dq, &neg(&p.vel), &p.vel).expect("rows");
+            acceleration_rows(&mut cs, &co.joints.dq, &co.joints.ddq, &neg(&p.acc), &p.acc).expect("rows");
+            (t2, cs)
+        }
+        Kind::Va => {
+            let t2 = Instant::now();
+            velocity_rows(&mut cs, &joints.dq, &neg(&p.vel), &p.vel).expect("rows");
+            acceleration_rows(&mut cs, &joints.dq, &joints.ddq, &neg(&p.acc), &p.acc).expect("rows");
+            (t2, cs)
+        }
+    };
+    let t3 = Instant::now();
+    let sol = reachability::solve(&cs, 0.0, 0.0).expect("feasible");
+    let t4 = Instant::now();
+    let d = sol.profile.duration();
+    let t5 = Instant::now();
+    if let Some(t) = t {
+        let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+        *t = [ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4), ms(t4, t5)];
+    }
+    d
+}
+
+/// copp's robot model: pathdyn's RNEA (the same inverse dynamics pathdyn
+/// projects), behind copp's inverse-dynamics trait.
+struct CoppPanda<'a> {
+    chain: &'a Chain,
+    ws: RefCell<Workspace>,
+}
+
+impl RobotBasic for CoppPanda<'_> {
+    fn dim(&self) -> usize {
+        self.chain.dof()
+    }
+}
+
+impl RobotTorque for CoppPanda<'_> {
+    fn inverse_dynamics(
+        &self,
+        q: &[f64],
+        dq: &[f64],
+        ddq: &[f64],
+        tau: &mut [f64],
+    ) -> Result<(), copp::diag::RobotDynamicsError> {
+        rnea(self.chain, &mut self.ws.borrow_mut(), q, dq, ddq, tau);
+        Ok(())
+    }
+}
+
+/// copp TOPP2-RA on the grid samples `j` (exactly pathdyn's q, q', q'').
+/// Returns the duration and (setup ms, solve ms, duration ms).
+fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 3]) {
+    let (n, dof) = (j.s.len(), p.chain.dof());
+    let t0 = Instant::now();
+    // JointSeries is row-major N x dof: the same memory as a column-major
+    // dof x N matrix, copp's layout (one column per station).
+    let view = |v: &[f64]| DMatrixView::from_slice(v, dof, n);
+    let (q, dq, ddq) = (view(j.q.as_flat()), view(j.dq.as_flat()), view(j.ddq.as_flat()));
+    let model = CoppPanda { chain: &p.chain, ws: RefCell::new(Workspace::new(&p.chain)) };
+    let mut robot = Robot::with_capacity(model, n);
+    let (vmin, amin, tmin) = (neg(&p.vel), neg(&p.acc), neg(&p.tau));
+    robot
+        .with_s(j.s.as_slice())
+        .expect("s")
+        .with_q(&q, &dq, &ddq, None, 0)
+        .expect("q")
+        .with_axial_velocity((p.vel.as_slice(), n), (vmin.as_slice(), n), 0)
+        .expect("velocity")
+        .with_axial_acceleration((p.acc.as_slice(), n), (amin.as_slice(), n), 0)
+        .expect("acceleration");
+    if kind == Kind::Tva {
+        robot.with_axial_torque((p.tau.as_slice(), n), (tmin.as_slice(), n), 0).expect("torque");
+    }
+    let problem = Topp2ProblemBuilder::new(&robot, (0, n - 1), (0.0, 0.0)).build().expect("problem");
+    let options = ReachSet2OptionsBuilder::new().build().expect("options");
+    let t1 = Instant::now();
+    let a = topp2_ra(&problem, &options).expect("copp solves");
+    let t2 = Instant::now();
+    let (tf, _) = s_to_t_topp2(&j.s, &a, 0.0).expect("times");
+    let t3 = Instant::now();
+    let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
+    (tf, [ms(t0, t1), ms(t1, t2), ms(t2, t3)])
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let m = v.len() / 2;
+    if v.len() % 2 == 1 {
+        v[m]
+    } else {
+        0.5 * (v[m - 1] + v[m])
+    }
+}
+
+/// Repetitions so that a size gets about the same total time.
+fn reps_for(n: usize, base: usize) -> usize {
+    (base * 1000 / n.max(1)).clamp(5, base)
+}
+
+fn write_samples(path: &Path, j: &JointSamples) {
+    let dof = j.q.dof();
+    let mut out = String::new();
+    let mut head = vec!["s".to_string()];
+    for p in ["q", "dq", "ddq"] {
+        head.extend((1..=dof).map(|k| format!("{p}{k}")));
+    }
+    out.push_str(&head.join(","));
+    out.push('\n');
+    for i in 0..j.s.len() {
+        write!(out, "{:e}", j.s[i]).unwrap();
+        for series in [&j.q, &j.dq, &j.ddq] {
+            for v in series.row(i) {
+                write!(out, ",{v:e}").unwrap();
+            }
+        }
+        out.push('\n');
+    }
+    std::fs::write(path, out).expect("write samples");
+}
+
+fn cmd_run(out: &Path, base_reps: usize) {
+    let p = panda();
+    let mut json = Vec::new();
+    println!("one thread; medians over repeated runs; times in ms");
+    println!(
+        "{:<4} {:>6} | {:>12} {:>9} | {:>12} {:>9} {:>9} | {:>10} {:>8} {:>8}",
+        "prob", "N", "pathdyn T", "whole", "copp T", "total", "solve", "rel dT", "x total", "x solve"
+    );
+    for kind in [Kind::Va, Kind::Tva] {
+        for n in [100, 1000, 10_000] {
+            let jp = JointPath::new(&p.s, &p.q).unwrap();
+            let samples = jp.sample(n).unwrap();
+            write_samples(&out.join(format!("panda_N{n}.csv")), &samples);
+            let reps = reps_for(n, base_reps);
+            // Warm up both, then interleave the runs so that load changes hit both alike.
+            let mut st = [0.0; 5];
+            let d_pd = pathdyn_pipeline(&p, kind, n, None);
+            let (d_cp, _) = copp_solve(&p, kind, &samples);
+            let (mut pd_tot, mut pd_stage) = (Vec::new(), vec![Vec::new(); 5]);
+            let (mut cp_tot, mut cp_solve, mut cp_setup, mut cp_sample) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            for _ in 0..reps {
+                let t0 = Instant::now();
+                black_box(pathdyn_pipeline(&p, kind, n, Some(&mut st)));
+                pd_tot.push(t0.elapsed().as_secs_f64() * 1e3);
+                for k in 0..5 {
+                    pd_stage[k].push(st[k]);
+                }
+                // copp: the same parsed waypoints -> pathdyn's spline sampled
+                // (copp has no not-a-knot spline) -> copp setup, solve, times.
+                let t0 = Instant::now();
+                let jp = JointPath::new(&p.s, &p.q).unwrap();
+                let j = jp.sample(n).unwrap();
+                let t1 = Instant::now();
+                let (d, [setup, solve, _]) = copp_solve(&p, kind, black_box(&j));
+                black_box(d);
+                cp_tot.push(t0.elapsed().as_secs_f64() * 1e3);
+                cp_sample.push((t1 - t0).as_secs_f64() * 1e3);
+                cp_setup.push(setup);
+                cp_solve.push(solve);
+            }
+            let pd = median(&mut pd_tot);
+            let stages: Vec<f64> = pd_stage.iter_mut().map(|v| median(v)).collect();
+            let (ct, cs, cset, csam) =
+                (median(&mut cp_tot), median(&mut cp_solve), median(&mut cp_setup), median(&mut cp_sample));
+            let rel = (d_cp - d_pd) / d_pd;
+            println!(
+                "{:<4} {:>6} | {:>12.6} {:>9.4} | {:>12.6} {:>9.4} {:>9.4} | {:>10.2e} {:>8.2} {:>8.2}",
+                kind.name(),
+                n,
+                d_pd,
+                pd,
+                d_cp,
+                ct,
+                cs,
+                rel,
+                ct / pd,
+                cs / stages[3]
+            );
+            json.push(format!(
+                concat!(
+                    "{{\"problem\":\"{}\",\"N\":{},\"reps\":{},",
+                    "\"pathdyn\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"coefficients_ms\":{:e},",
+                    "\"rows_ms\":{:e},\"solve_ms\":{:e},\"times_ms\":{:e}}},",
+                    "\"copp\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"setup_ms\":{:e},\"solve_ms\":{:e}}}}}"
+                ),
+                kind.name(),
+                n,
+                reps,
+                d_pd,
+                pd,
+                stages[0],
+                stages[1],
+                stages[2],
+                stages[3],
+                stages[4],
+                d_cp,
+                ct,
+                csam,
+                cset,
+                cs
+            ));
+        }
+    }
+    println!("pathdyn stage split is in rust.json; 'x total' = copp whole / pathdyn whole, 'x solve' = copp topp2_ra / pathdyn reachability::solve");
+    std::fs::write(out.join("rust.json"), format!("[\n{}\n]\n", json.join(",\n"))).expect("write rust.json");
+}
+
+fn cmd_scale(out: &Path, base_reps: usize) {
+    let p = panda();
+    let mut json = Vec::new();
+    println!("pathdyn whole pipeline, tva (torque + velocity + acceleration), one thread");
+    println!("{:>8} {:>6} {:>12} {:>12} {:>14} {:>10} {:>12}", "N", "reps", "median ms", "us / point", "peak heap B", "B / point", "duration s");
+    for n in [100, 1000, 10_000, 100_000, 1_000_000] {
+        let reps = reps_for(n, base_reps).max(3);
+        let (d, heap) = peak_heap(|| pathdyn_pipeline(&p, Kind::Tva, n, None));
+        let mut t: Vec<f64> = (0..reps)
+            .map(|_| {
+                let t0 = Instant::now();
+                black_box(pathdyn_pipeline(&p, Kind::Tva, n, None));
+                t0.elapsed().as_secs_f64() * 1e3
+            })
+            .collect();
+        let m = median(&mut t);
+        println!(
+            "{:>8} {:>6} {:>12.4} {:>12.4} {:>14} {:>10.1} {:>12.6}",
+            n,
+            reps,
+            m,
+            m * 1e3 / n as f64,
+            heap,
+            heap as f64 / n as f64,
+            d
+        );
+        json.push(format!("{{\"N\":{n},\"reps\":{reps},\"median_ms\":{m:e},\"peak_heap_bytes\":{heap},\"duration\":{d:.17e}}}"));
+    }
+    std::fs::write(out.join("scale.json"), format!("[\n{}\n]\n", json.join(",\n"))).expect("write scale.json");
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let mut out = root().join("bench/compare/out");
+    let mut reps = 200;
+    let mut rest = Vec::new();
+    let mut it = args.iter();
+    while let Some(a) = it.next() {
+        match a.as_str() {
+            "--out" => out = PathBuf::from(it.next().expect("--out DIR")),
+            "--reps" => reps = it.next().expect("--reps R").parse().expect("a count"),
+            _ => rest.push(a.clone()),
+        }
+    }
+    std::fs::create_dir_all(&out).expect("create the output folder");
+    match rest.first().map(String::as_str) {
+        None | Some("run") => cmd_run(&out, reps),
+        Some("scale") => cmd_scale(&out, reps),
+        Some("once") => {
+            let n: usize = rest.get(1).and_then(|v| v.parse().ok()).unwrap_or(1_000_000);
+            let t0 = Instant::now();
+            let (d, heap) = peak_heap(|| pathdyn_pipeline(&panda(), Kind::Tva, n, None));
+            println!("N = {n}: duration {d:.9} s, {:.3} ms, peak heap {heap} B", t0.elapsed().as_secs_f64() * 1e3);
+        }
+        Some(other) => {
+            eprintln!("unknown command {other}; use run | scale | once N [--out DIR] [--reps R]");
+            std::process::exit(2);
+        }
+    }
+}
