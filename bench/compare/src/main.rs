@@ -8,7 +8,7 @@
 //!   and copp (median of `--reps` runs), writes `rust.json`;
 //! - `scale`: pathdyn's whole `tva` pipeline at N = 100 .. 10^6: median
 //!   time and peak heap (counting allocator), writes `scale.json`;
-//! - `once N`: one `tva` pipeline at N (for `/usr/bin/time -v`, `perf`).
+//! - `once N [REPS]`: `tva` pipelines at N (for `/usr/bin/time -v`, `perf`).
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::RefCell;
@@ -197,8 +197,9 @@ fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 3]) {
     let t0 = Instant::now();
     // JointSeries is row-major N x dof: the same memory as a column-major
     // dof x N matrix, copp's layout (one column per station).
-    let view = |v: &[f64]| DMatrixView::from_slice(v, dof, n);
-    let (q, dq, ddq) = (view(j.q.as_flat()), view(j.dq.as_flat()), view(j.ddq.as_flat()));
+    let q = DMatrixView::from_slice(j.q.as_flat(), dof, n);
+    let dq = DMatrixView::from_slice(j.dq.as_flat(), dof, n);
+    let ddq = DMatrixView::from_slice(j.ddq.as_flat(), dof, n);
     let model = CoppPanda { chain: &p.chain, ws: RefCell::new(Workspace::new(&p.chain)) };
     let mut robot = Robot::with_capacity(model, n);
     let (vmin, amin, tmin) = (neg(&p.vel), neg(&p.acc), neg(&p.tau));
@@ -397,10 +398,17 @@ fn main() {
         None | Some("run") => cmd_run(&out, reps),
         Some("scale") => cmd_scale(&out, reps),
         Some("once") => {
+            // One warm-up, then `reps` pipelines at N (for perf / time -v).
             let n: usize = rest.get(1).and_then(|v| v.parse().ok()).unwrap_or(1_000_000);
+            let reps: usize = rest.get(2).and_then(|v| v.parse().ok()).unwrap_or(1);
+            let p = panda();
+            let (d, heap) = peak_heap(|| pathdyn_pipeline(&p, Kind::Tva, n, None));
             let t0 = Instant::now();
-            let (d, heap) = peak_heap(|| pathdyn_pipeline(&panda(), Kind::Tva, n, None));
-            println!("N = {n}: duration {d:.9} s, {:.3} ms, peak heap {heap} B", t0.elapsed().as_secs_f64() * 1e3);
+            for _ in 0..reps {
+                black_box(pathdyn_pipeline(&p, Kind::Tva, n, None));
+            }
+            let ms = t0.elapsed().as_secs_f64() * 1e3 / reps as f64;
+            println!("N = {n}: duration {d:.9} s, {ms:.4} ms per pipeline ({reps} runs), peak heap {heap} B");
         }
         Some(other) => {
             eprintln!("unknown command {other}; use run | scale | once N [--out DIR] [--reps R]");
