@@ -191,8 +191,8 @@ impl RobotTorque for CoppPanda<'_> {
 }
 
 /// copp TOPP2-RA on the grid samples `j` (exactly pathdyn's q, q', q'').
-/// Returns the duration and (setup ms, solve ms, duration ms).
-fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 3]) {
+/// Returns the duration and (setup ms, solve ms, duration ms, drop ms).
+fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 4]) {
     let (n, dof) = (j.s.len(), p.chain.dof());
     let t0 = Instant::now();
     // JointSeries is row-major N x dof: the same memory as a column-major
@@ -222,8 +222,11 @@ fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 3]) {
     let t2 = Instant::now();
     let (tf, _) = s_to_t_topp2(&j.s, &a, 0.0).expect("times");
     let t3 = Instant::now();
+    drop(problem);
+    drop(robot);
+    let t4 = Instant::now();
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
-    (tf, [ms(t0, t1), ms(t1, t2), ms(t2, t3)])
+    (tf, [ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4)])
 }
 
 fn median(v: &mut [f64]) -> f64 {
@@ -281,7 +284,9 @@ fn cmd_run(out: &Path, base_reps: usize) {
             let d_pd = pathdyn_pipeline(&p, kind, n, None);
             let (d_cp, _) = copp_solve(&p, kind, &samples);
             let (mut pd_tot, mut pd_stage) = (Vec::new(), vec![Vec::new(); 5]);
-            let (mut cp_tot, mut cp_solve, mut cp_setup, mut cp_sample) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let (mut cp_tot, mut cp_solve, mut cp_setup, mut cp_sample) =
+                (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+            let mut cp_drop = Vec::new();
             for _ in 0..reps {
                 let t0 = Instant::now();
                 black_box(pathdyn_pipeline(&p, kind, n, Some(&mut st)));
@@ -295,12 +300,13 @@ fn cmd_run(out: &Path, base_reps: usize) {
                 let jp = JointPath::new(&p.s, &p.q).unwrap();
                 let j = jp.sample(n).unwrap();
                 let t1 = Instant::now();
-                let (d, [setup, solve, _]) = copp_solve(&p, kind, black_box(&j));
+                let (d, [setup, solve, _, drop_ms]) = copp_solve(&p, kind, black_box(&j));
                 black_box(d);
                 cp_tot.push(t0.elapsed().as_secs_f64() * 1e3);
                 cp_sample.push((t1 - t0).as_secs_f64() * 1e3);
                 cp_setup.push(setup);
                 cp_solve.push(solve);
+                cp_drop.push(drop_ms);
             }
             let pd = median(&mut pd_tot);
             let stages: Vec<f64> = pd_stage.iter_mut().map(|v| median(v)).collect();
@@ -325,7 +331,7 @@ fn cmd_run(out: &Path, base_reps: usize) {
                     "{{\"problem\":\"{}\",\"N\":{},\"reps\":{},",
                     "\"pathdyn\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"coefficients_ms\":{:e},",
                     "\"rows_ms\":{:e},\"solve_ms\":{:e},\"times_ms\":{:e}}},",
-                    "\"copp\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"setup_ms\":{:e},\"solve_ms\":{:e}}}}}"
+                    "\"copp\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"setup_ms\":{:e},\"solve_ms\":{:e},\"drop_ms\":{:e}}}}}"
                 ),
                 kind.name(),
                 n,
@@ -341,7 +347,8 @@ fn cmd_run(out: &Path, base_reps: usize) {
                 ct,
                 csam,
                 cset,
-                cs
+                cs,
+                median(&mut cp_drop)
             ));
         }
     }
@@ -353,7 +360,10 @@ fn cmd_scale(out: &Path, base_reps: usize) {
     let p = panda();
     let mut json = Vec::new();
     println!("pathdyn whole pipeline, tva (torque + velocity + acceleration), one thread");
-    println!("{:>8} {:>6} {:>12} {:>12} {:>14} {:>10} {:>12}", "N", "reps", "median ms", "us / point", "peak heap B", "B / point", "duration s");
+    println!(
+        "{:>8} {:>6} {:>12} {:>12} {:>14} {:>10} {:>12}",
+        "N", "reps", "median ms", "us / point", "peak heap B", "B / point", "duration s"
+    );
     for n in [100, 1000, 10_000, 100_000, 1_000_000] {
         let reps = reps_for(n, base_reps).max(3);
         let (d, heap) = peak_heap(|| pathdyn_pipeline(&p, Kind::Tva, n, None));
@@ -375,7 +385,9 @@ fn cmd_scale(out: &Path, base_reps: usize) {
             heap as f64 / n as f64,
             d
         );
-        json.push(format!("{{\"N\":{n},\"reps\":{reps},\"median_ms\":{m:e},\"peak_heap_bytes\":{heap},\"duration\":{d:.17e}}}"));
+        json.push(format!(
+            "{{\"N\":{n},\"reps\":{reps},\"median_ms\":{m:e},\"peak_heap_bytes\":{heap},\"duration\":{d:.17e}}}"
+        ));
     }
     std::fs::write(out.join("scale.json"), format!("[\n{}\n]\n", json.join(",\n"))).expect("write scale.json");
 }

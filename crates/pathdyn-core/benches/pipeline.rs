@@ -163,7 +163,11 @@ fn stages(c: &mut Criterion) {
         let tr = reachability::solve(&cs, 0.0, 0.0).expect("feasible").profile.duration();
         let te = extremals::solve(&cs, 0.0, 0.0).expect("feasible").profile.duration();
         assert!(tr.is_finite() && tr > 0.0 && ((tr - te) / tr).abs() < 1e-3, "{}: {tr} vs {te}", p.name);
-        eprintln!("pipeline bench: {} N = 1000: {} rows per point, duration {tr:.6} s (extremals {te:.6} s)", p.name, cs.m());
+        eprintln!(
+            "pipeline bench: {} N = 1000: {} rows per point, duration {tr:.6} s (extremals {te:.6} s)",
+            p.name,
+            cs.m()
+        );
     }
     let mut g = configure(c);
     for p in &probs {
@@ -181,7 +185,9 @@ fn stages(c: &mut Criterion) {
                     });
                     g.bench_function(id("ik-newton"), |b| {
                         b.iter(|| {
-                            black_box(ik::solve_path(&p.chain, &cart, seed, &Task::Position, Derivatives::Analytic).unwrap())
+                            black_box(
+                                ik::solve_path(&p.chain, &cart, seed, &Task::Position, Derivatives::Analytic).unwrap(),
+                            )
                         })
                     });
                 }
