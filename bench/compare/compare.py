@@ -16,7 +16,8 @@ pathdyn's samples below), the even grid of N points, limits from the URDF,
 every constraint collocated at the grid points (pathdyn's discretisation),
 rest to rest.
 
-Timed, one thread (BLAS/OpenMP pinned to 1), median of repeated runs:
+Timed, one thread (BLAS/OpenMP pinned to 1), median of repeated runs, on
+this thread's CPU clock (default; --clock wall for wall time):
   solve   the solve call alone: toppra `compute_parameterization(0, 0)`
           (its reachability passes; the constraint coefficients, including
           toppra's inverse-dynamics calls, are computed when the TOPPRA object
@@ -83,12 +84,19 @@ def duration(grid, sd):
     return float(np.sum(2.0 * np.diff(grid) / (sd[:-1] + sd[1:])))
 
 
+# Thread CPU time by default (time slices given to other processes on a
+# shared machine do not count), like `pathdyn-compare --clock cpu`; --clock wall
+# for time.perf_counter.
+CLOCK = {"cpu": time.thread_time, "wall": time.perf_counter}
+now = time.thread_time
+
+
 def median_time(fn, reps):
     ts, out = [], None
     for _ in range(reps):
-        t0 = time.perf_counter()
+        t0 = now()
         out = fn()
-        ts.append((time.perf_counter() - t0) * 1e3)
+        ts.append((now() - t0) * 1e3)
     return statistics.median(ts), out
 
 
@@ -221,7 +229,10 @@ def main():
     ap.add_argument("--reps", type=int, default=9, help="runs per median at N <= 1000 (3 above)")
     ap.add_argument("--sizes", default="100,1000,10000")
     ap.add_argument("--no-drake", action="store_true")
+    ap.add_argument("--clock", choices=sorted(CLOCK), default="cpu", help="thread CPU time (default) or wall time")
     args = ap.parse_args()
+    global now
+    now = CLOCK[args.clock]
     logging.getLogger("toppra").setLevel(logging.ERROR)
 
     import pinocchio
@@ -239,7 +250,7 @@ def main():
         except Exception as e:  # noqa: BLE001 - report and go on without Drake
             print(f"Drake unavailable, skipped: {e}")
             drake_ok = False
-    print("versions:", versions)
+    print("versions:", versions, "clock:", args.clock)
 
     rust = {(r["problem"], r["N"]): r for r in json.load(open(os.path.join(args.out, "rust.json")))}
     ss, wp = load_waypoints()
@@ -287,7 +298,7 @@ def main():
     with open(os.path.join(args.out, "table.md"), "w") as f:
         f.write(table + "\n")
     with open(os.path.join(args.out, "python.json"), "w") as f:
-        json.dump({"versions": versions, "spline_check": spline, "rows": rows}, f, indent=1)
+        json.dump({"versions": versions, "clock": args.clock, "spline_check": spline, "rows": rows}, f, indent=1)
     if failures:
         print("DISAGREEMENT:", "; ".join(failures))
         raise SystemExit(1)

@@ -9,6 +9,8 @@
 //! - `scale`: pathdyn's whole `tva` pipeline at N = 100 .. 10^6: median
 //!   time and peak heap (counting allocator), writes `scale.json`;
 //! - `once N [REPS]`: `tva` pipelines at N (for `/usr/bin/time -v`, `perf`).
+//!
+//! `--clock cpu` (default: this thread's CPU time) or `--clock wall`.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::RefCell;
@@ -16,7 +18,63 @@ use std::fmt::Write as _;
 use std::hint::black_box;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
-use std::time::Instant;
+
+/// Timestamps on the clock chosen with `--clock`: `cpu` (default) is this
+/// thread's CPU time (`CLOCK_THREAD_CPUTIME_ID`), which time slices given to
+/// other processes on a shared machine do not inflate; `wall` is
+/// `CLOCK_MONOTONIC`. Same interface as `std::time::Instant`.
+mod clock {
+    use std::sync::atomic::{AtomicBool, Ordering};
+
+    static WALL: AtomicBool = AtomicBool::new(false);
+
+    /// Use wall time instead of thread CPU time.
+    pub fn use_wall(wall: bool) {
+        WALL.store(wall, Ordering::Relaxed);
+    }
+
+    /// The clock's name, for the tables.
+    pub fn name() -> &'static str {
+        if WALL.load(Ordering::Relaxed) {
+            "wall"
+        } else {
+            "thread CPU"
+        }
+    }
+
+    #[derive(Clone, Copy)]
+    pub struct Instant(f64);
+
+    pub struct Secs(f64);
+
+    impl Secs {
+        pub fn as_secs_f64(&self) -> f64 {
+            self.0
+        }
+    }
+
+    impl Instant {
+        pub fn now() -> Self {
+            let id = if WALL.load(Ordering::Relaxed) { libc::CLOCK_MONOTONIC } else { libc::CLOCK_THREAD_CPUTIME_ID };
+            let mut ts = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+            // SAFETY: a valid clock id and a valid pointer to a timespec.
+            unsafe { libc::clock_gettime(id, &mut ts) };
+            Instant(ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9)
+        }
+
+        pub fn elapsed(&self) -> Secs {
+            Secs(Instant::now().0 - self.0)
+        }
+    }
+
+    impl std::ops::Sub for Instant {
+        type Output = Secs;
+        fn sub(self, rhs: Instant) -> Secs {
+            Secs(self.0 - rhs.0)
+        }
+    }
+}
+use clock::Instant;
 
 use copp::robot::{Robot, RobotBasic, RobotTorque};
 use copp::solver::topp2_ra::{s_to_t_topp2, topp2_ra, ReachSet2OptionsBuilder, Topp2ProblemBuilder};
@@ -229,6 +287,14 @@ fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 4]) {
     (tf, [ms(t0, t1), ms(t1, t2), ms(t2, t3), ms(t3, t4)])
 }
 
+/// Minor page faults of this thread so far.
+fn minor_faults() -> i64 {
+    // SAFETY: getrusage writes into the zeroed struct it is given.
+    let mut ru: libc::rusage = unsafe { std::mem::zeroed() };
+    unsafe { libc::getrusage(libc::RUSAGE_THREAD, &mut ru) };
+    ru.ru_minflt
+}
+
 fn median(v: &mut [f64]) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
     let m = v.len() / 2;
@@ -268,10 +334,21 @@ fn write_samples(path: &Path, j: &JointSamples) {
 fn cmd_run(out: &Path, base_reps: usize) {
     let p = panda();
     let mut json = Vec::new();
-    println!("one thread; medians over repeated runs; times in ms");
+    println!("one thread; medians over repeated runs; times in ms, {} clock", clock::name());
     println!(
-        "{:<4} {:>6} | {:>12} {:>9} | {:>12} {:>9} {:>9} | {:>10} {:>8} {:>8}",
-        "prob", "N", "pathdyn T", "whole", "copp T", "total", "solve", "rel dT", "x total", "x solve"
+        "{:<4} {:>6} | {:>12} {:>9} {:>7} | {:>12} {:>9} {:>9} {:>7} | {:>10} {:>8} {:>8}",
+        "prob",
+        "N",
+        "pathdyn T",
+        "whole",
+        "faults",
+        "copp T",
+        "total",
+        "solve",
+        "faults",
+        "rel dT",
+        "x total",
+        "x solve"
     );
     for kind in [Kind::Va, Kind::Tva] {
         for n in [100, 1000, 10_000] {
@@ -279,7 +356,7 @@ fn cmd_run(out: &Path, base_reps: usize) {
             let samples = jp.sample(n).unwrap();
             write_samples(&out.join(format!("panda_N{n}.csv")), &samples);
             let reps = reps_for(n, base_reps);
-            // Warm up both, then interleave the runs so that load changes hit both alike.
+            // Warm up both.
             let mut st = [0.0; 5];
             let d_pd = pathdyn_pipeline(&p, kind, n, None);
             let (d_cp, _) = copp_solve(&p, kind, &samples);
@@ -287,6 +364,10 @@ fn cmd_run(out: &Path, base_reps: usize) {
             let (mut cp_tot, mut cp_solve, mut cp_setup, mut cp_sample) =
                 (Vec::new(), Vec::new(), Vec::new(), Vec::new());
             let mut cp_drop = Vec::new();
+            // Each tool in its own loop, so that each sees its own allocator
+            // state (the heap a solve leaves behind shapes the next one's page
+            // faults); minor page faults per run are counted too.
+            let f0 = minor_faults();
             for _ in 0..reps {
                 let t0 = Instant::now();
                 black_box(pathdyn_pipeline(&p, kind, n, Some(&mut st)));
@@ -294,6 +375,11 @@ fn cmd_run(out: &Path, base_reps: usize) {
                 for k in 0..5 {
                     pd_stage[k].push(st[k]);
                 }
+            }
+            let pd_faults = (minor_faults() - f0) as f64 / reps as f64;
+            black_box(copp_solve(&p, kind, &samples));
+            let f0 = minor_faults();
+            for _ in 0..reps {
                 // copp: the same parsed waypoints -> pathdyn's spline sampled
                 // (copp has no not-a-knot spline) -> copp setup, solve, times.
                 let t0 = Instant::now();
@@ -308,20 +394,23 @@ fn cmd_run(out: &Path, base_reps: usize) {
                 cp_solve.push(solve);
                 cp_drop.push(drop_ms);
             }
+            let cp_faults = (minor_faults() - f0) as f64 / reps as f64;
             let pd = median(&mut pd_tot);
             let stages: Vec<f64> = pd_stage.iter_mut().map(|v| median(v)).collect();
             let (ct, cs, cset, csam) =
                 (median(&mut cp_tot), median(&mut cp_solve), median(&mut cp_setup), median(&mut cp_sample));
             let rel = (d_cp - d_pd) / d_pd;
             println!(
-                "{:<4} {:>6} | {:>12.6} {:>9.4} | {:>12.6} {:>9.4} {:>9.4} | {:>10.2e} {:>8.2} {:>8.2}",
+                "{:<4} {:>6} | {:>12.6} {:>9.4} {:>7.0} | {:>12.6} {:>9.4} {:>9.4} {:>7.0} | {:>10.2e} {:>8.2} {:>8.2}",
                 kind.name(),
                 n,
                 d_pd,
                 pd,
+                pd_faults,
                 d_cp,
                 ct,
                 cs,
+                cp_faults,
                 rel,
                 ct / pd,
                 cs / stages[3]
@@ -330,8 +419,8 @@ fn cmd_run(out: &Path, base_reps: usize) {
                 concat!(
                     "{{\"problem\":\"{}\",\"N\":{},\"reps\":{},",
                     "\"pathdyn\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"coefficients_ms\":{:e},",
-                    "\"rows_ms\":{:e},\"solve_ms\":{:e},\"times_ms\":{:e}}},",
-                    "\"copp\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"setup_ms\":{:e},\"solve_ms\":{:e},\"drop_ms\":{:e}}}}}"
+                    "\"rows_ms\":{:e},\"solve_ms\":{:e},\"times_ms\":{:e},\"minor_faults\":{}}},",
+                    "\"copp\":{{\"duration\":{:.17e},\"whole_ms\":{:e},\"sample_ms\":{:e},\"setup_ms\":{:e},\"solve_ms\":{:e},\"drop_ms\":{:e},\"minor_faults\":{}}}}}"
                 ),
                 kind.name(),
                 n,
@@ -343,23 +432,26 @@ fn cmd_run(out: &Path, base_reps: usize) {
                 stages[2],
                 stages[3],
                 stages[4],
+                pd_faults,
                 d_cp,
                 ct,
                 csam,
                 cset,
                 cs,
-                median(&mut cp_drop)
+                median(&mut cp_drop),
+                cp_faults
             ));
         }
     }
     println!("pathdyn stage split is in rust.json; 'x total' = copp whole / pathdyn whole, 'x solve' = copp topp2_ra / pathdyn reachability::solve");
+    let json = json.iter().map(|j| format!("{{\"clock\":\"{}\",{}", clock::name(), &j[1..])).collect::<Vec<_>>();
     std::fs::write(out.join("rust.json"), format!("[\n{}\n]\n", json.join(",\n"))).expect("write rust.json");
 }
 
 fn cmd_scale(out: &Path, base_reps: usize) {
     let p = panda();
     let mut json = Vec::new();
-    println!("pathdyn whole pipeline, tva (torque + velocity + acceleration), one thread");
+    println!("pathdyn whole pipeline, tva (torque + velocity + acceleration), one thread, {} clock", clock::name());
     println!(
         "{:>8} {:>6} {:>12} {:>12} {:>14} {:>10} {:>12}",
         "N", "reps", "median ms", "us / point", "peak heap B", "B / point", "duration s"
@@ -402,6 +494,7 @@ fn main() {
         match a.as_str() {
             "--out" => out = PathBuf::from(it.next().expect("--out DIR")),
             "--reps" => reps = it.next().expect("--reps R").parse().expect("a count"),
+            "--clock" => clock::use_wall(it.next().map(String::as_str) == Some("wall")),
             _ => rest.push(a.clone()),
         }
     }
@@ -423,7 +516,9 @@ fn main() {
             println!("N = {n}: duration {d:.9} s, {ms:.4} ms per pipeline ({reps} runs), peak heap {heap} B");
         }
         Some(other) => {
-            eprintln!("unknown command {other}; use run | scale | once N [--out DIR] [--reps R]");
+            eprintln!(
+                "unknown command {other}; use run | scale | once N [REPS] [--out DIR] [--reps R] [--clock cpu|wall]"
+            );
             std::process::exit(2);
         }
     }
