@@ -453,12 +453,13 @@ fn cmd_scale(out: &Path, base_reps: usize) {
     let mut json = Vec::new();
     println!("pathdyn whole pipeline, tva (torque + velocity + acceleration), one thread, {} clock", clock::name());
     println!(
-        "{:>8} {:>6} {:>12} {:>12} {:>14} {:>10} {:>12}",
-        "N", "reps", "median ms", "us / point", "peak heap B", "B / point", "duration s"
+        "{:>8} {:>6} {:>12} {:>12} {:>14} {:>10} {:>12} {:>12}",
+        "N", "reps", "median ms", "us / point", "peak heap B", "B / point", "faults / run", "duration s"
     );
     for n in [100, 1000, 10_000, 100_000, 1_000_000] {
         let reps = reps_for(n, base_reps).max(3);
         let (d, heap) = peak_heap(|| pathdyn_pipeline(&p, Kind::Tva, n, None));
+        let f0 = minor_faults();
         let mut t: Vec<f64> = (0..reps)
             .map(|_| {
                 let t0 = Instant::now();
@@ -466,19 +467,21 @@ fn cmd_scale(out: &Path, base_reps: usize) {
                 t0.elapsed().as_secs_f64() * 1e3
             })
             .collect();
+        let faults = (minor_faults() - f0) as f64 / reps as f64;
         let m = median(&mut t);
         println!(
-            "{:>8} {:>6} {:>12.4} {:>12.4} {:>14} {:>10.1} {:>12.6}",
+            "{:>8} {:>6} {:>12.4} {:>12.4} {:>14} {:>10.1} {:>12.0} {:>12.6}",
             n,
             reps,
             m,
             m * 1e3 / n as f64,
             heap,
             heap as f64 / n as f64,
+            faults,
             d
         );
         json.push(format!(
-            "{{\"N\":{n},\"reps\":{reps},\"median_ms\":{m:e},\"peak_heap_bytes\":{heap},\"duration\":{d:.17e}}}"
+            "{{\"N\":{n},\"reps\":{reps},\"median_ms\":{m:e},\"peak_heap_bytes\":{heap},\"minor_faults_per_run\":{faults},\"duration\":{d:.17e}}}"
         ));
     }
     std::fs::write(out.join("scale.json"), format!("[\n{}\n]\n", json.join(",\n"))).expect("write scale.json");
