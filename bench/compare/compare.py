@@ -14,7 +14,8 @@ default; Drake's PiecewisePolynomial.CubicWithContinuousSecondDerivatives
 with periodic_end=False uses not-a-knot ends too; both are checked against
 pathdyn's samples below), the even grid of N points, limits from the URDF,
 every constraint collocated at the grid points (pathdyn's discretisation),
-rest to rest.
+rest to rest. Problems: va (velocity + acceleration), tva (+ torque), tva60
+(torque limits at 60 % of the URDF's, so that they bind).
 
 Timed, one thread (BLAS/OpenMP pinned to 1), median of repeated runs, on
 this thread's CPU clock (default; --clock wall for wall time):
@@ -53,6 +54,10 @@ URDF = os.path.join(ROOT, "robots", "panda.urdf")
 FINGERS = ("panda_finger_joint1", "panda_finger_joint2")
 # pathdyn vs the others: duration agreement asked for by issue 8 at N = 1000.
 AGREE_1000 = 5e-3
+# Problem tva60: torque limits at this fraction of the URDF's, so that they bind
+# (the same constant as TIGHT_TORQUE in src/main.rs).
+TIGHT_TORQUE = 0.6
+KINDS = ("va", "tva", "tva60")
 
 
 def load_waypoints():
@@ -120,13 +125,15 @@ def toppra_problem(ss, wp, grid, limits, kind, model, data):
     import toppra.constraint as constraint
 
     tau, vel, acc = limits
+    if kind == "tva60":
+        tau = tau * TIGHT_TORQUE
     colloc = constraint.DiscretizationType.Collocation
     path = ta.SplineInterpolator(ss, wp)  # scipy CubicSpline, bc_type="not-a-knot"
     cons = [
         constraint.JointVelocityConstraint(np.vstack([-vel, vel]).T),
         constraint.JointAccelerationConstraint(np.vstack([-acc, acc]).T, discretization_scheme=colloc),
     ]
-    if kind == "tva":
+    if kind in ("tva", "tva60"):
         def inv_dyn(q, qd, qdd):
             return pin.rnea(model, data, q, qd, qdd)
 
@@ -189,11 +196,13 @@ def drake_problem(ss, wp, grid, limits, kind, plant):
     from pydrake.multibody.optimization import Toppra, ToppraDiscretization
 
     tau, vel, acc = limits
+    if kind == "tva60":
+        tau = tau * TIGHT_TORQUE
     path = drake_path(ss, wp)
     tp = Toppra(path, plant, grid)
     tp.AddJointVelocityLimit(-vel, vel)
     tp.AddJointAccelerationLimit(-acc, acc, ToppraDiscretization.kCollocation)
-    if kind == "tva":
+    if kind in ("tva", "tva60"):
         tp.AddJointTorqueLimit(-tau, tau, ToppraDiscretization.kCollocation)
     return path, tp
 
@@ -259,7 +268,7 @@ def main():
     rows, spline = [], {}
     for n in sizes:
         s, q, dq, ddq = load_samples(args.out, n)
-        for kind in ("va", "tva"):
+        for kind in KINDS:
             reps = args.reps if n <= 1000 else 3
             print(f"{kind} N = {n} ({reps} runs per median)")
             tp, tpath = run_toppra(ss, wp, s, limits, kind, reps)

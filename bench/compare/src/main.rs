@@ -2,8 +2,9 @@
 //! of issue 8, and pathdyn's scaling in N. See bench/compare/README.md.
 //!
 //! Subcommands (all print a table and write JSON under `--out`):
-//! - `run`: problems `va` (velocity + acceleration) and `tva` (torque +
-//!   velocity + acceleration) at N = 100, 1000, 10 000: writes the grid
+//! - `run`: problems `va` (velocity + acceleration), `tva` (torque +
+//!   velocity + acceleration) and `tva60` (torque limits at 60 % of the
+//!   URDF's, so that they bind) at N = 100, 1000, 10 000: writes the grid
 //!   samples `panda_N<N>.csv` that the Python tools read, times pathdyn
 //!   and copp (median of `--reps` runs), writes `rust.json`;
 //! - `scale`: pathdyn's whole `tva` pipeline at N = 100 .. 10^6: median
@@ -171,13 +172,30 @@ enum Kind {
     Va,
     /// Torque + velocity + acceleration.
     Tva,
+    /// As `Tva` with the torque limits at [`TIGHT_TORQUE`] of the URDF's, so
+    /// that they bind (the URDF's never do on this path): a check that every
+    /// tool's inverse dynamics agree, and the timing with active torque rows.
+    Tva60,
 }
+
+/// The fraction of the URDF efforts that `Tva60` allows.
+const TIGHT_TORQUE: f64 = 0.6;
 
 impl Kind {
     fn name(self) -> &'static str {
         match self {
             Kind::Va => "va",
             Kind::Tva => "tva",
+            Kind::Tva60 => "tva60",
+        }
+    }
+
+    /// The symmetric torque limits, if any.
+    fn torque(self, p: &Panda) -> Option<Vec<f64>> {
+        match self {
+            Kind::Va => None,
+            Kind::Tva => Some(p.tau.clone()),
+            Kind::Tva60 => Some(p.tau.iter().map(|t| t * TIGHT_TORQUE).collect()),
         }
     }
 }
@@ -194,16 +212,16 @@ fn pathdyn_pipeline(p: &Panda, kind: Kind, n: usize, t: Option<&mut [f64; 5]>) -
     let joints = jp.sample(n).expect("points");
     let t1 = Instant::now();
     let mut cs = ConstraintSet::new(joints.s.clone());
-    let (t2, cs) = match kind {
-        Kind::Tva => {
+    let (t2, cs) = match kind.torque(p) {
+        Some(tau) => {
             let co = coefficients(&p.chain, joints);
             let t2 = Instant::now();
-            torque_rows(&mut cs, &co.a, &co.b, &co.c, &neg(&p.tau), &p.tau, None, None).expect("rows");
+            torque_rows(&mut cs, &co.a, &co.b, &co.c, &neg(&tau), &tau, None, None).expect("rows");
             velocity_rows(&mut cs, &co.joints.dq, &neg(&p.vel), &p.vel).expect("rows");
             acceleration_rows(&mut cs, &co.joints.dq, &co.joints.ddq, &neg(&p.acc), &p.acc).expect("rows");
             (t2, cs)
         }
-        Kind::Va => {
+        None => {
             let t2 = Instant::now();
             velocity_rows(&mut cs, &joints.dq, &neg(&p.vel), &p.vel).expect("rows");
             acceleration_rows(&mut cs, &joints.dq, &joints.ddq, &neg(&p.acc), &p.acc).expect("rows");
@@ -260,7 +278,7 @@ fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 4]) {
     let ddq = DMatrixView::from_slice(j.ddq.as_flat(), dof, n);
     let model = CoppPanda { chain: &p.chain, ws: RefCell::new(Workspace::new(&p.chain)) };
     let mut robot = Robot::with_capacity(model, n);
-    let (vmin, amin, tmin) = (neg(&p.vel), neg(&p.acc), neg(&p.tau));
+    let (vmin, amin) = (neg(&p.vel), neg(&p.acc));
     robot
         .with_s(j.s.as_slice())
         .expect("s")
@@ -270,8 +288,9 @@ fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 4]) {
         .expect("velocity")
         .with_axial_acceleration((p.acc.as_slice(), n), (amin.as_slice(), n), 0)
         .expect("acceleration");
-    if kind == Kind::Tva {
-        robot.with_axial_torque((p.tau.as_slice(), n), (tmin.as_slice(), n), 0).expect("torque");
+    if let Some(tau) = kind.torque(p) {
+        let tmin = neg(&tau);
+        robot.with_axial_torque((tau.as_slice(), n), (tmin.as_slice(), n), 0).expect("torque");
     }
     let problem = Topp2ProblemBuilder::new(&robot, (0, n - 1), (0.0, 0.0)).build().expect("problem");
     let options = ReachSet2OptionsBuilder::new().build().expect("options");
@@ -350,7 +369,7 @@ fn cmd_run(out: &Path, base_reps: usize) {
         "x total",
         "x solve"
     );
-    for kind in [Kind::Va, Kind::Tva] {
+    for kind in [Kind::Va, Kind::Tva, Kind::Tva60] {
         for n in [100, 1000, 10_000] {
             let jp = JointPath::new(&p.s, &p.q).unwrap();
             let samples = jp.sample(n).unwrap();
