@@ -299,7 +299,6 @@ fn copp_solve(p: &Panda, kind: Kind, j: &JointSamples) -> (f64, [f64; 4]) {
     let t2 = Instant::now();
     let (tf, _) = s_to_t_topp2(&j.s, &a, 0.0).expect("times");
     let t3 = Instant::now();
-    drop(problem);
     drop(robot);
     let t4 = Instant::now();
     let ms = |a: Instant, b: Instant| (b - a).as_secs_f64() * 1e3;
