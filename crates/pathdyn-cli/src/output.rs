@@ -82,6 +82,11 @@ pub struct ResultJson {
     /// frame (the driven component is the torque or force along the axis).
     #[serde(default)]
     pub reactions: Vec<Vec<[f64; 6]>>,
+    /// Present when the requested solver found no way but the other solver
+    /// found a profile that passes the check against every limit: which
+    /// solver failed, where, and that the other one's profile is reported.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub solver_note: Option<String>,
     /// With `--simulate`: the forward simulation of the computed torques.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub simulation: Option<SimulationJson>,

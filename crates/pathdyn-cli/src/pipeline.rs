@@ -290,6 +290,9 @@ pub struct Solution {
     pub contact: Option<ConstraintForces>,
     /// The reaction wrench of every joint at every grid point.
     pub joint_wrenches: Vec<Vec<[f64; 6]>>,
+    /// Set when the requested solver failed and the other one's verified
+    /// profile is reported.
+    pub solver_note: Option<String>,
 }
 
 fn method(problem: &Problem) -> CoreMethod {
@@ -309,10 +312,38 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
         .time("mvc", || max_velocity_curve(&cs, &mut PolygonBuilder::new(), &mut x_max))
         .map_err(space_error)?;
     let b = problem.boundary;
-    let solved = projected
-        .timings
-        .time("solve", || core_pipeline::solve_profile(&cs, method(problem), b.start_speed, b.end_speed))
-        .map_err(InfeasibleError)?;
+    let requested = method(problem);
+    let first =
+        projected.timings.time("solve", || core_pipeline::solve_profile(&cs, requested, b.start_speed, b.end_speed));
+    // The two solvers are independent: when the requested one finds no way,
+    // the other is asked too. Where it finds a profile that passes the check
+    // against every limit, that verified profile is the answer, and the
+    // result says which solver failed where (`solver_note`); otherwise the
+    // requested solver's diagnosis stands (exit 3).
+    let (solved, solver_note) = match first {
+        Ok(s) => (s, None),
+        Err(why) => {
+            let other = match requested {
+                CoreMethod::Extremals => CoreMethod::Reachability,
+                CoreMethod::Reachability => CoreMethod::Extremals,
+            };
+            let second = projected
+                .timings
+                .time("solve_second", || core_pipeline::solve_profile(&cs, other, b.start_speed, b.end_speed));
+            match second {
+                Ok(s) if check_profile(&cs, &s.profile).feasible => {
+                    let note = format!(
+                        "the {requested:?} solver found no way ({}); the {other:?} solver's profile, checked against every limit, is reported",
+                        InfeasibleError(why)
+                    )
+                    .to_lowercase();
+                    eprintln!("warning: {note}");
+                    (s, Some(note))
+                }
+                _ => return Err(InfeasibleError(why).into()),
+            }
+        }
+    };
     stalled(problem, &cs, &solved.profile)?;
     let coulomb = limit_spec(&projected).coulomb;
     let motion = projected.timings.time("motion", || motion(&projected.coeffs, &solved.profile, coulomb.as_deref()));
@@ -328,7 +359,7 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
     };
     let rc = reactions(&mut projected)?;
     let joint_wrenches = projected.timings.time("reactions_along", || wrenches_along(&rc, &motion));
-    Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact, joint_wrenches })
+    Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact, joint_wrenches, solver_note })
 }
 
 /// A profile that rests (x = 0) on a whole grid step never gets past it:
@@ -435,6 +466,7 @@ pub fn result_json(sol: &Solution, total_ms: f64) -> ResultJson {
             .map(|c| along(&c.lambda_beta, &c.lambda_gamma, &m.sd))
             .unwrap_or_default(),
         reactions: sol.joint_wrenches.clone(),
+        solver_note: sol.solver_note.clone(),
         simulation: None,
         timings_ms: crate::output::Timings { total: total_ms, stages },
     }
