@@ -136,8 +136,10 @@ fn finite_all(v: &[f64]) -> bool {
     v.iter().all(|x| x.is_finite())
 }
 
-fn positive_all(v: &[f64]) -> bool {
-    !v.is_empty() && v.iter().all(|x| x.is_finite() && *x > 0.0)
+/// Limits are finite and >= 0 (a zero limit is a valid problem; whether the
+/// path can then be followed is the solver's answer, exit 3).
+fn non_negative_all(v: &[f64]) -> bool {
+    !v.is_empty() && v.iter().all(|x| x.is_finite() && *x >= 0.0)
 }
 
 /// What the spec promises of a problem that passed the first check.
@@ -168,7 +170,7 @@ fn check_accepted(p: &Problem, text: &str) {
         ctx()
     );
     match &l.torque {
-        Some(TorqueLimits::Symmetric(PerJoint::Values(v))) => assert!(positive_all(v), "{}", ctx()),
+        Some(TorqueLimits::Symmetric(PerJoint::Values(v))) => assert!(non_negative_all(v), "{}", ctx()),
         Some(TorqueLimits::Range { min, max }) => {
             assert!(min.len() == max.len() && !min.is_empty(), "{}", ctx());
             assert!(min.iter().zip(max).all(|(a, b)| a.is_finite() && b.is_finite() && a < b), "{}", ctx());
@@ -176,12 +178,12 @@ fn check_accepted(p: &Problem, text: &str) {
         _ => {}
     }
     if let Some(PerJoint::Values(v)) = &l.velocity {
-        assert!(positive_all(v), "{}", ctx());
+        assert!(non_negative_all(v), "{}", ctx());
     }
     if let Some(a) = &l.acceleration {
-        assert!(positive_all(a), "{}", ctx());
+        assert!(non_negative_all(a), "{}", ctx());
     }
-    assert!(l.tool_speed.is_none_or(|t| t.is_finite() && t > 0.0), "{}", ctx());
+    assert!(l.tool_speed.is_none_or(|t| t.is_finite() && t >= 0.0), "{}", ctx());
     match &p.path {
         PathSpec::JointWaypoints { table, .. } => {
             assert!(table.s.len() >= 2 && table.s.windows(2).all(|w| w[0] < w[1]), "{}", ctx());
@@ -282,8 +284,9 @@ fn check_resolve(l: &Limits, file: &Path, n: usize, rng: &mut Rng, what: &str, t
                 assert_eq!(v.len(), n, "{what}: resolved list of the wrong length\n{text}");
             }
             for i in 0..n {
-                assert!(r.torque_min[i] < r.torque_max[i], "{what}: resolved torque range empty\n{text}");
-                assert!(r.velocity[i] > 0.0 && r.acceleration[i] > 0.0, "{what}: resolved bound <= 0\n{text}");
+                // A zero limit is allowed (|tau| <= 0 is a range of one point).
+                assert!(r.torque_min[i] <= r.torque_max[i], "{what}: resolved torque range empty\n{text}");
+                assert!(r.velocity[i] >= 0.0 && r.acceleration[i] >= 0.0, "{what}: resolved bound < 0\n{text}");
                 assert!(!r.velocity[i].is_nan() && !r.torque_max[i].is_nan(), "{what}: NaN resolved\n{text}");
             }
         }
