@@ -79,7 +79,7 @@ pub const REPAIR_REL: f64 = 1e-12;
 
 /// Ulps of x by which `u_i = (x_{i+1} - x_i) / ds` is uncertain: the two
 /// x's each carry a few ulps from the steps that made them, and their
-/// difference loses nothing more. The check scales a row's slack by
+/// difference loses nothing more. The check allows a row a slack of
 /// `|alpha| * U_ROUND_ULPS * eps * (|x_i| + |x_{i+1}|) / ds` for it.
 pub const U_ROUND_ULPS: f64 = 4.0;
 
@@ -977,17 +977,23 @@ fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64) -> Scan {
         if !bound.is_finite() {
             continue;
         }
-        // The row's own scale, plus what the rounding of u can move it by.
-        let sc = scale.max(bound.abs()) + a[k].abs() * u_err;
-        if gap < 0.0 {
-            let e = if sc > 0.0 { -gap / sc } else { f64::INFINITY };
+        // What the rounding of u can move the row by is slack in the row's
+        // own units, not part of its scale: |alpha| u_err is ~1e-10 at
+        // ds = 1e-5, far above REPAIR_REL of the scale, and an exact
+        // max-extremal step flagged by it would be "repaired" by a lift that
+        // the step before must follow, and so on back along the curve.
+        let sc = scale.max(bound.abs());
+        let slack = a[k].abs() * u_err;
+        let over = -gap - slack;
+        if over > 0.0 {
+            let e = if sc > 0.0 { over / sc } else { f64::INFINITY };
             if e > out.excess {
                 out.excess = e;
                 out.worst = Some((k, side));
             }
         }
-        if gap <= ACTIVE_REL * sc {
-            let rel = if sc > 0.0 { gap.max(0.0) / sc } else { 0.0 };
+        if gap <= ACTIVE_REL * sc + slack {
+            let rel = if sc > 0.0 { (gap - slack).max(0.0) / sc } else { 0.0 };
             if rel < best {
                 best = rel;
                 out.active = Some((k, side));
