@@ -178,7 +178,8 @@ pub fn path_input(problem: &Problem, chain: &Chain) -> Result<PathInput> {
 
 /// A failure of the kinematic stages: an unreachable or singular point or a
 /// joint leaving its range means the path cannot be followed (exit 3).
-fn kinematic_error(e: PipelineError) -> anyhow::Error {
+/// `grid_index(s)` finds the grid point of an s the IK names.
+fn kinematic_error(e: PipelineError, grid_index: impl Fn(f64) -> usize) -> anyhow::Error {
     match e {
         PipelineError::Ik(IkError::Task(reason)) => anyhow::anyhow!("inverse kinematics: {reason}"),
         PipelineError::Ik(ik) => {
@@ -188,7 +189,8 @@ fn kinematic_error(e: PipelineError) -> anyhow::Error {
                 IkError::JointLimit { s, joint, .. } => (*s, Some(*joint), "position"),
                 IkError::Task(_) => unreachable!("handled above"),
             };
-            InfeasibleError(Infeasible { s, index: 0, joint, limit: limit.into(), reason: ik.to_string() }).into()
+            InfeasibleError(Infeasible { s, index: grid_index(s), joint, limit: limit.into(), reason: ik.to_string() })
+                .into()
         }
         other => anyhow::anyhow!("{other}"),
     }
@@ -252,7 +254,15 @@ pub fn project(problem: &Problem) -> Result<Projected> {
     let mut timings = Timings { on_stage: Some(crate::progress::stage), ..Timings::default() };
     let input = timings.time("path", || path_input(problem, &chain))?;
     let (coeffs, cartesian) =
-        core_pipeline::project(&chain, &input, problem.grid_points, &mut timings).map_err(kinematic_error)?;
+        core_pipeline::project(&chain, &input, problem.grid_points, &mut timings).map_err(|e| {
+            // The IK runs on the even grid over the path's length.
+            let length = match &input {
+                PathInput::Cartesian { path, .. } => path.length(),
+                PathInput::Joint(j) => j.s_range().1 - j.s_range().0,
+            };
+            let last = problem.grid_points.saturating_sub(1);
+            kinematic_error(e, |s| ((s / length) * last as f64).round().clamp(0.0, last as f64) as usize)
+        })?;
     if matches!(input, PathInput::Joint(_)) {
         check_position_limits(&chain, &coeffs)?;
     }
