@@ -5,7 +5,7 @@
 //!
 //! Run briefly: `cargo bench -p pathdyn-core --bench extremals -- --warm-up-time 1 --measurement-time 2`
 
-use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
+use criterion::{criterion_group, BenchmarkId, Criterion};
 use pathdyn_core::solve::extremals::solve;
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
 use std::hint::black_box;
@@ -82,5 +82,24 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+/// One solve, in a function of its own for instruction counting.
+#[inline(never)]
+fn run_solve(cs: &ConstraintSet) {
+    black_box(solve(black_box(cs), 0.0, 0.0).ok());
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+/// With `PATHDYN_INSTR=reps`: `reps` solves at N = 1000 and exit, for
+/// `valgrind --tool=callgrind --toggle-collect='*run_solve*'`.
+fn main() {
+    if let Some(reps) = std::env::var("PATHDYN_INSTR").ok().and_then(|v| v.parse::<usize>().ok()) {
+        let cs = problem(1000);
+        for _ in 0..reps {
+            run_solve(&cs);
+        }
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -6,7 +6,7 @@
 //!
 //! `cargo bench -p pathdyn-core --bench reachability -- --warm-up-time 1 --measurement-time 3`
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use pathdyn_core::solve::reachability::solve;
 use pathdyn_core::space::{ConstraintSet, Limit, RowTag};
 use std::hint::black_box;
@@ -121,5 +121,24 @@ fn bench(c: &mut Criterion) {
     c.bench_function("reachability N=1000 m=30", |b| b.iter(|| solve(black_box(&cs), 0.0, 0.0)));
 }
 
+/// One solve, in a function of its own for instruction counting.
+#[inline(never)]
+fn run_solve(cs: &ConstraintSet) {
+    black_box(solve(black_box(cs), 0.0, 0.0).ok());
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+/// With `PATHDYN_INSTR=reps`: `reps` solves and exit, for
+/// `valgrind --tool=callgrind --toggle-collect='*run_solve*'`.
+fn main() {
+    if let Some(reps) = std::env::var("PATHDYN_INSTR").ok().and_then(|v| v.parse::<usize>().ok()) {
+        let cs = plausible_set(1000);
+        for _ in 0..reps {
+            run_solve(&cs);
+        }
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

@@ -5,7 +5,7 @@
 //!
 //! Run briefly: `cargo bench -p pathdyn-core --bench space -- --warm-up-time 1 --measurement-time 2`
 
-use criterion::{criterion_group, criterion_main, Criterion};
+use criterion::{criterion_group, Criterion};
 use pathdyn_core::space::constraints::ConstraintSet;
 use pathdyn_core::space::mobility::max_velocity_curve;
 use pathdyn_core::space::polygon::{Polygon, PolygonBuilder};
@@ -89,5 +89,49 @@ fn bench(cr: &mut Criterion) {
     });
 }
 
+/// One sweep of polygons (with the MVC each returns) over all points.
+#[inline(never)]
+fn run_polygons(cs: &ConstraintSet, builder: &mut PolygonBuilder, polys: &mut [Polygon], xmax: &mut [f64]) {
+    for i in 0..cs.points() {
+        xmax[i] = builder.build(&cs.rows(i), &mut polys[i]).unwrap();
+    }
+}
+
+/// One sweep of the MVC alone.
+#[inline(never)]
+fn run_mvc(cs: &ConstraintSet, builder: &mut PolygonBuilder, out: &mut Vec<f64>) {
+    max_velocity_curve(cs, builder, out).unwrap();
+}
+
+/// Instruction counting: with `PATHDYN_INSTR=reps` the bench runs each stage
+/// `reps` times in a function of its own and exits, for
+/// `valgrind --tool=callgrind --toggle-collect='*run_polygons*'` (CPU
+/// instructions are what a loaded machine cannot distort).
+fn instr(reps: usize) {
+    let cs = problem(1000, 7);
+    let mut builder = PolygonBuilder::new();
+    let mut polys = vec![Polygon::default(); cs.points()];
+    let mut xmax = vec![0.0; cs.points()];
+    let mut out = Vec::with_capacity(cs.points());
+    // Warm the buffers outside the counted functions.
+    for i in 0..cs.points() {
+        xmax[i] = builder.build(&cs.rows(i), &mut polys[i]).unwrap();
+    }
+    max_velocity_curve(&cs, &mut builder, &mut out).unwrap();
+    for _ in 0..reps {
+        run_polygons(&cs, &mut builder, &mut polys, &mut xmax);
+        run_mvc(&cs, &mut builder, &mut out);
+    }
+    black_box((&xmax, &out));
+}
+
 criterion_group!(benches, bench);
-criterion_main!(benches);
+
+fn main() {
+    if let Some(reps) = std::env::var("PATHDYN_INSTR").ok().and_then(|v| v.parse().ok()) {
+        instr(reps);
+        return;
+    }
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}

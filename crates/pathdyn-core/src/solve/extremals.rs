@@ -269,24 +269,26 @@ impl<'a> Work<'a> {
         Ok(w)
     }
 
-    /// The u interval at point i and x: one pass over the rows.
+    /// The rows of point i: `(1 / alpha, beta, gamma, lo, hi)`, m entries each.
+    #[inline]
+    fn point(&self, i: usize) -> (&[f64], &[f64], &[f64], &[f64], &[f64]) {
+        let r = i * self.m..(i + 1) * self.m;
+        let cs = self.cs;
+        (&self.inva[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()], &cs.lo[r.clone()], &cs.hi[r])
+    }
+
+    /// The u interval at point i and x: one pass over the rows. A row in x
+    /// only has a NaN `1 / alpha`: both its bounds are NaN and fail every
+    /// comparison, so it drops out without a branch of its own.
     #[inline]
     fn cut(&self, i: usize, x: f64) -> Cut {
-        let o = i * self.m;
-        let r = &self.inva[o..o + self.m];
-        let b = &self.cs.beta[o..o + self.m];
-        let g = &self.cs.gamma[o..o + self.m];
-        let lo = &self.cs.lo[o..o + self.m];
-        let hi = &self.cs.hi[o..o + self.m];
+        let (r, b, g, lo, hi) = self.point(i);
         let mut c = Cut { umin: f64::NEG_INFINITY, umax: f64::INFINITY, kmin: NONE, kmax: NONE };
-        for k in 0..self.m {
-            let rk = r[k];
-            if rk.is_nan() {
-                continue;
-            }
-            let t = b[k] * x + g[k];
-            let l = (lo[k] - t) * rk;
-            let h = (hi[k] - t) * rk;
+        let rows = r.iter().zip(b).zip(g).zip(lo).zip(hi).enumerate();
+        for (k, ((((&rk, &bk), &gk), &lk), &hk)) in rows {
+            let t = bk * x + gk;
+            let l = (lk - t) * rk;
+            let h = (hk - t) * rk;
             let (a1, a2) = if rk > 0.0 { (l, h) } else { (h, l) };
             if a1 > c.umin {
                 c.umin = a1;
@@ -304,17 +306,12 @@ impl<'a> Work<'a> {
     /// (rows in x only carry a NaN `1 / alpha` and drop out of min/max).
     #[inline]
     fn cut_values(&self, i: usize, x: f64) -> (f64, f64) {
-        let o = i * self.m;
-        let r = &self.inva[o..o + self.m];
-        let b = &self.cs.beta[o..o + self.m];
-        let g = &self.cs.gamma[o..o + self.m];
-        let lo = &self.cs.lo[o..o + self.m];
-        let hi = &self.cs.hi[o..o + self.m];
+        let (r, b, g, lo, hi) = self.point(i);
         let (mut umin, mut umax) = (f64::NEG_INFINITY, f64::INFINITY);
-        for k in 0..self.m {
-            let t = b[k] * x + g[k];
-            let l = (lo[k] - t) * r[k];
-            let h = (hi[k] - t) * r[k];
+        for ((((&rk, &bk), &gk), &lk), &hk) in r.iter().zip(b).zip(g).zip(lo).zip(hi) {
+            let t = bk * x + gk;
+            let l = (lk - t) * rk;
+            let h = (hk - t) * rk;
             umin = umin.max(l.min(h));
             umax = umax.min(l.max(h));
         }
@@ -335,7 +332,6 @@ impl<'a> Work<'a> {
     /// admissible set and picks a new line).
     fn mvc_point(&self, i: usize) -> Result<(f64, f64), Infeasible> {
         let cs = self.cs;
-        let o = i * self.m;
         let mut xa = 0.0f64;
         let mut xb = f64::INFINITY;
         let (mut ka, mut kb) = (NONE, NONE);
@@ -344,9 +340,8 @@ impl<'a> Work<'a> {
         let (mut su, mut pu, mut sl, mut pl) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
         // The u interval at x = 0 (the intercepts), to spare a pass below.
         let (mut umin0, mut umax0) = (f64::NEG_INFINITY, f64::INFINITY);
-        for k in 0..self.m {
-            let (b, g, lo, hi) = (cs.beta[o + k], cs.gamma[o + k], cs.lo[o + k], cs.hi[o + k]);
-            let r = self.inva[o + k];
+        let (ri, bi, gi, loi, hii) = self.point(i);
+        for (k, ((((&r, &b), &g), &lo), &hi)) in ri.iter().zip(bi).zip(gi).zip(loi).zip(hii).enumerate() {
             if r.is_nan() {
                 if b == 0.0 {
                     if g < lo || g > hi {
@@ -557,20 +552,21 @@ impl<'a> Work<'a> {
                 ra = (k, if c0 < lo { Side::Lower } else { Side::Upper });
             }
         };
-        let o = i * self.m;
-        for k in 0..self.m {
-            let a = cs.alpha[o + k];
-            let c1 = cs.beta[o + k] - a * invd;
-            let c0 = a * y * invd + cs.gamma[o + k];
-            apply(c1, c0, cs.lo[o + k], cs.hi[o + k], k);
+        let rows = |p: usize| {
+            let r = p * self.m..(p + 1) * self.m;
+            let (a, b, g) = (&cs.alpha[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()]);
+            a.iter().zip(b).zip(g).zip(&cs.lo[r.clone()]).zip(&cs.hi[r]).enumerate()
+        };
+        for (k, ((((&a, &b), &g), &lo), &hi)) in rows(i) {
+            let c1 = b - a * invd;
+            let c0 = a * y * invd + g;
+            apply(c1, c0, lo, hi, k);
         }
         if i + 2 == self.n {
-            let o = (i + 1) * self.m;
-            for k in 0..self.m {
-                let a = cs.alpha[o + k];
+            for (k, ((((&a, &b), &g), &lo), &hi)) in rows(i + 1) {
                 let c1 = -a * invd;
-                let c0 = a * y * invd + cs.beta[o + k] * y + cs.gamma[o + k];
-                apply(c1, c0, cs.lo[o + k], cs.hi[o + k], k);
+                let c0 = a * y * invd + b * y + g;
+                apply(c1, c0, lo, hi, k);
             }
         }
         (xa, xb, ra, rb)
@@ -946,16 +942,18 @@ fn scan(cs: &ConstraintSet, p: usize, u: f64, x: f64) -> Scan {
     let (lo, hi) = (&cs.lo[r.clone()], &cs.hi[r]);
     let mut out = Scan { excess: 0.0, worst: None, active: None };
     let mut best = f64::INFINITY;
-    for k in 0..m {
-        let (ta, tb, tg) = (a[k] * u, b[k] * x, g[k]);
+    for (k, ((((&ak, &bk), &gk), &lk), &hk)) in a.iter().zip(b).zip(g).zip(lo).zip(hi).enumerate() {
+        let (ta, tb, tg) = (ak * u, bk * x, gk);
         let v = ta + tb + tg;
+        let (du, dl) = (hk - v, v - lk);
+        let (gap, side, bound) = if du <= dl { (du, Side::Upper, hk) } else { (dl, Side::Lower, lk) };
         let scale = ta.abs().max(tb.abs()).max(tg.abs());
-        let (du, dl) = (hi[k] - v, v - lo[k]);
-        let (gap, side, bound) = if du <= dl { (du, Side::Upper, hi[k]) } else { (dl, Side::Lower, lo[k]) };
-        if !bound.is_finite() {
+        let sc = scale.max(bound.abs());
+        // Most rows are well inside: no test below can pass (an infinite
+        // bound gives an infinite gap or a NaN one, skipped all the same).
+        if !(gap <= ACTIVE_REL * sc) || !bound.is_finite() {
             continue;
         }
-        let sc = scale.max(bound.abs());
         if gap < 0.0 {
             let e = if sc > 0.0 { -gap / sc } else { f64::INFINITY };
             if e > out.excess {

@@ -199,6 +199,27 @@ fn order(first: &[usize], n: usize) -> impl Iterator<Item = usize> + '_ {
     first.iter().copied().filter(move |&k| k < n).chain((0..n).filter(move |k| !first.contains(k)))
 }
 
+/// Index of the first half-plane whose residual `a . p - b` at a point off
+/// the artificial box is not `<= 0` (positive or NaN; the same expression as
+/// [`violates`], so the same rounding: every plane skipped is one that
+/// `violates` accepts at once), `planes.len()` if none. Four at a time, one
+/// branch per four, since at a warm-started optimum nearly all hold.
+#[inline]
+fn first_positive(planes: &[HalfPlane], p: [f64; 2]) -> usize {
+    let r = |h: &HalfPlane| h.a[0] * p[0] + h.a[1] * p[1] - h.b;
+    let mut chunks = planes.chunks_exact(4);
+    let mut base = 0;
+    for ch in &mut chunks {
+        let (r0, r1, r2, r3) = (r(&ch[0]), r(&ch[1]), r(&ch[2]), r(&ch[3]));
+        if !((r0 <= 0.0) & (r1 <= 0.0) & (r2 <= 0.0) & (r3 <= 0.0)) {
+            return base + [r0, r1, r2, r3].iter().position(|&x| !(x <= 0.0)).unwrap_or(0);
+        }
+        base += 4;
+    }
+    let rest = chunks.remainder();
+    base + rest.iter().position(|h| !(r(h) <= 0.0)).unwrap_or(rest.len())
+}
+
 /// Maximise `c . p` subject to `planes` and `lower <= p <= upper`
 /// (`-inf` / `+inf` for a missing bound). The half-planes with the indices in
 /// `first` are taken first (a warm start; invalid indices are ignored), the
@@ -257,13 +278,13 @@ pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
 
     let n = planes.len();
     // The order: `first`, then the rest in slice order. The check is inline;
-    // only a violated half-plane calls the (rarer, longer) line LP.
-    let mut pos = 0;
+    // only a violated half-plane calls the (rarer, longer) line LP. `pos` is
+    // the number of half-planes taken before the one visited.
     macro_rules! visit {
-        ($k:expr) => {{
+        ($k:expr, $pos:expr) => {{
             let k = $k;
             if violates(&planes[k], &v) {
-                match on_line(c, planes, k, order(first, n).take(pos), &lo, &hi, &lo_id, &hi_id) {
+                match on_line(c, planes, k, order(first, n).take($pos), &lo, &hi, &lo_id, &hi_id) {
                     Ok((p, g)) => {
                         v = p;
                         active = [Some(Id::Real(Constraint::Plane(k))), g];
@@ -271,18 +292,31 @@ pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
                     Err(conflict) => return Outcome::Infeasible { conflict },
                 }
             }
-            pos += 1;
         }};
     }
+    let mut first_visits = 0;
     for &k in first {
         if k < n {
-            visit!(k);
+            visit!(k, first_visits);
+            first_visits += 1;
         }
     }
-    for k in 0..n {
-        if !first.contains(&k) {
-            visit!(k);
+    let mut k = 0;
+    while k < n {
+        if !v.far {
+            // A half-plane that holds exactly at the point cannot be violated
+            // (see `violates`): jump to the next one that may be.
+            k += first_positive(&planes[k..], v.p);
+            if k >= n {
+                break;
+            }
         }
+        if !first.contains(&k) {
+            // Taken before k: all of `first`, and the others below k.
+            let below = first.iter().enumerate().filter(|&(t, &f)| f < k && !first[..t].contains(&f)).count();
+            visit!(k, first_visits + k - below);
+        }
+        k += 1;
     }
 
     let p = v.p;
