@@ -242,19 +242,16 @@ impl<'a> Work<'a> {
                 return Err(bad_input(format!("grid not finite and strictly increasing at index {i}")));
             }
         }
-        for o in 0..len {
-            let ok = cs.alpha[o].is_finite()
-                && cs.beta[o].is_finite()
-                && cs.gamma[o].is_finite()
-                && !cs.lo[o].is_nan()
-                && !cs.hi[o].is_nan()
-                && cs.lo[o] < f64::INFINITY
-                && cs.hi[o] > f64::NEG_INFINITY;
+        let all = cs.alpha.iter().zip(&cs.beta).zip(&cs.gamma).zip(&cs.lo).zip(&cs.hi).enumerate();
+        for (o, ((((&a, &b), &g), &lo), &hi)) in all {
+            // a, b, g all finite exactly when this sum of zeros is 0; `lo <
+            // inf` and `hi > -inf` also fail for NaN bounds.
+            let ok = (a * 0.0 + b * 0.0 + g * 0.0 == 0.0) & (lo < f64::INFINITY) & (hi > f64::NEG_INFINITY);
             if !ok {
                 let (i, k) = (o / m, o % m);
                 return Err(fail(cs, i, Some((k, Side::Upper)), "row coefficients must be finite".into()));
             }
-            if cs.lo[o] > cs.hi[o] {
+            if lo > hi {
                 let (i, k) = (o / m, o % m);
                 return Err(fail(cs, i, Some((k, Side::Lower)), "row has lower bound above upper bound".into()));
             }
@@ -947,13 +944,19 @@ fn scan(cs: &ConstraintSet, p: usize, u: f64, x: f64) -> Scan {
         let v = ta + tb + tg;
         let (du, dl) = (hk - v, v - lk);
         let (gap, side, bound) = if du <= dl { (du, Side::Upper, hk) } else { (dl, Side::Lower, lk) };
-        let scale = ta.abs().max(tb.abs()).max(tg.abs());
-        let sc = scale.max(bound.abs());
-        // Most rows are well inside: no test below can pass (an infinite
-        // bound gives an infinite gap or a NaN one, skipped all the same).
-        if !(gap <= ACTIVE_REL * sc) || !bound.is_finite() {
+        // Most rows are well inside. The rounded sum of the terms' sizes is
+        // at least their maximum `sc` below, so a gap above ACTIVE_REL times
+        // the sum passes neither test below: skip the exact scale (NaN-aware
+        // maxima) for those rows. A NaN or infinite term fails this test and
+        // goes the exact way.
+        if gap > ACTIVE_REL * (ta.abs() + tb.abs() + tg.abs() + bound.abs()) {
             continue;
         }
+        if !bound.is_finite() {
+            continue;
+        }
+        let scale = ta.abs().max(tb.abs()).max(tg.abs());
+        let sc = scale.max(bound.abs());
         if gap < 0.0 {
             let e = if sc > 0.0 { -gap / sc } else { f64::INFINITY };
             if e > out.excess {

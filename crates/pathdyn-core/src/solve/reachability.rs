@@ -337,16 +337,20 @@ impl Stage {
         self.code.push(code);
     }
 
-    /// Fill with the rows of point i (in their order) and `K_{i+1}`.
+    /// Fill with the rows of point i (in their order) and `K_{i+1}`. Kept
+    /// out of line, with its running bounds in locals, so that the row loop
+    /// has registers of its own (inlined into [`solve`] it spilled them).
+    #[inline(never)]
     fn build(&mut self, cs: &ConstraintSet, i: usize, next: (f64, f64)) -> Result<(), Infeasible> {
         let rows = cs.rows(i);
         let m = rows.len();
-        self.planes.clear();
-        self.code.clear();
-        self.xlo = 0.0;
-        self.xhi = f64::INFINITY;
-        self.xlo_org = Origin::NonNegative;
-        self.xhi_org = None;
+        let Stage { planes, code, slot, .. } = self;
+        planes.clear();
+        code.clear();
+        let (mut xlo, mut xhi) = (0.0, f64::INFINITY);
+        // Row and side of the x bounds (NONE_ROW: x >= 0 below, nothing above).
+        const NONE_ROW: usize = usize::MAX;
+        let (mut xlo_k, mut xlo_side, mut xhi_k, mut xhi_side) = (NONE_ROW, Side::Lower, NONE_ROW, Side::Upper);
         let mut rest_ok = true;
         let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi).enumerate();
         for (k, ((((&a, &b), &g), &l), &h)) in it {
@@ -357,10 +361,14 @@ impl Stage {
             rest_ok &= l <= g && g <= h;
             if a != 0.0 {
                 if h < f64::INFINITY {
-                    self.push(HalfPlane { a: [a, b], b: h - g }, 2 * k);
+                    slot[2 * k] = planes.len();
+                    planes.push(HalfPlane { a: [a, b], b: h - g });
+                    code.push(2 * k);
                 }
                 if l > f64::NEG_INFINITY {
-                    self.push(HalfPlane { a: [-a, -b], b: g - l }, 2 * k + 1);
+                    slot[2 * k + 1] = planes.len();
+                    planes.push(HalfPlane { a: [-a, -b], b: g - l });
+                    code.push(2 * k + 1);
                 }
             } else if b != 0.0 {
                 let (xu, xl, su, sl) = if b > 0.0 {
@@ -368,13 +376,11 @@ impl Stage {
                 } else {
                     ((l - g) / b, (h - g) / b, Side::Lower, Side::Upper)
                 };
-                if xu < self.xhi {
-                    self.xhi = xu;
-                    self.xhi_org = Some(Origin::Row { point: i, k, side: su });
+                if xu < xhi {
+                    (xhi, xhi_k, xhi_side) = (xu, k, su);
                 }
-                if xl > self.xlo {
-                    self.xlo = xl;
-                    self.xlo_org = Origin::Row { point: i, k, side: sl };
+                if xl > xlo {
+                    (xlo, xlo_k, xlo_side) = (xl, k, sl);
                 }
             } else {
                 let what = "this limit does not depend on the motion and is violated here";
@@ -386,6 +392,11 @@ impl Stage {
                 }
             }
         }
+        self.xlo = xlo;
+        self.xhi = xhi;
+        self.xlo_org =
+            if xlo_k == NONE_ROW { Origin::NonNegative } else { Origin::Row { point: i, k: xlo_k, side: xlo_side } };
+        self.xhi_org = (xhi_k != NONE_ROW).then_some(Origin::Row { point: i, k: xhi_k, side: xhi_side });
         self.row_planes = self.planes.len();
         self.rest_ok = rest_ok;
         let delta = cs.s[i + 1] - cs.s[i];
@@ -617,16 +628,16 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
         // are compared cross-multiplied, so that the loop divides nowhere.
         let (mut hn, mut hd, mut hk) = (f64::INFINITY, 1.0, None::<(usize, Side)>);
         let (mut ln, mut ld, mut lk) = (f64::NEG_INFINITY, 1.0, None::<(usize, Side)>);
-        for k in 0..m {
-            let a = rows.alpha[k];
+        let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi).enumerate();
+        for (k, ((((&a, &b), &g), &lo), &hi)) in it {
             if a == 0.0 {
                 continue;
             }
-            let r = rows.beta[k] * xi + rows.gamma[k];
+            let r = b * xi + g;
             let (un, lnum, den, su, sl) = if a > 0.0 {
-                (rows.hi[k] - r, rows.lo[k] - r, a, Side::Upper, Side::Lower)
+                (hi - r, lo - r, a, Side::Upper, Side::Lower)
             } else {
-                (r - rows.lo[k], r - rows.hi[k], -a, Side::Lower, Side::Upper)
+                (r - lo, r - hi, -a, Side::Lower, Side::Upper)
             };
             if un * hd < hn * den {
                 (hn, hd, hk) = (un, den, Some((k, su)));

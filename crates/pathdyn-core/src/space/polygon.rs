@@ -259,6 +259,14 @@ fn seg(brk: &[f64], x: f64, right: bool) -> usize {
     }
 }
 
+/// `(k, (alpha, beta, gamma, lo, hi))` of every row, over zipped slices (no
+/// bounds checks in the row loops).
+#[inline]
+fn point_rows<'r>(rows: &Rows<'r>) -> impl Iterator<Item = (usize, (f64, f64, f64, f64, f64))> + 'r {
+    let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi);
+    it.map(|((((&a, &b), &c), &lo), &hi)| (a, b, c, lo, hi)).enumerate()
+}
+
 /// The folded x bounds and the two envelopes of one point.
 struct Prepared {
     xlo: f64,
@@ -324,9 +332,10 @@ impl PolygonBuilder {
         let mut xhi = f64::INFINITY;
         let mut xhi_tag = EdgeTag::Clip;
         // Pass 1: x-only rows fold into [x_lo, x_hi] (eq. 13 right, eq. 14).
-        for k in 0..rows.len() {
-            let (a, b, c, lo, hi) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
-            if !(a.is_finite() && b.is_finite() && c.is_finite()) || lo.is_nan() || hi.is_nan() {
+        for (k, (a, b, c, lo, hi)) in point_rows(rows) {
+            // a, b, c all finite exactly when this sum of zeros is 0 (an
+            // infinite or NaN term makes it NaN): one test instead of three.
+            if !(a * 0.0 + b * 0.0 + c * 0.0 == 0.0) | lo.is_nan() | hi.is_nan() {
                 return Err(PolygonError::NotFinite { row: k });
             }
             if !(a == 0.0 || a.abs() <= X_ONLY_REL * b.abs()) {
@@ -371,8 +380,7 @@ impl PolygonBuilder {
         let fin = xhi.is_finite();
         let mut bu = Best::new();
         let mut bl = Best::new();
-        for k in 0..rows.len() {
-            let (a, b, c, lo, hi) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+        for (k, (a, b, c, lo, hi)) in point_rows(rows) {
             if a == 0.0 || a.abs() <= X_ONLY_REL * b.abs() {
                 continue;
             }
@@ -677,8 +685,7 @@ pub fn u_interval(rows: &Rows<'_>, x: f64) -> UInterval {
         return bad(EdgeTag::XMin);
     }
     let mut r = UInterval { lo: f64::NEG_INFINITY, hi: f64::INFINITY, lo_by: None, hi_by: None };
-    for k in 0..rows.len() {
-        let (a, b, c, lo, hi) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+    for (k, (a, b, c, lo, hi)) in point_rows(rows) {
         let upper = EdgeTag::Row { row: k, side: Side::Upper };
         let lower = EdgeTag::Row { row: k, side: Side::Lower };
         let rest = b * x + c;
