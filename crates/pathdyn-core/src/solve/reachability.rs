@@ -99,11 +99,15 @@ struct LastRange {
 /// The scratch of one backward stage, reused for every stage.
 struct Stage {
     /// Half-planes in (u, x): the rows of point i with alpha != 0, then the
-    /// two of `K_{i+1}`.
+    /// two of `K_{i+1}`; the first `np` entries are the current stage's (a
+    /// buffer of fixed length 2m+2, written by index: no `Vec::push` with its
+    /// length reloaded from memory after every store).
     planes: Vec<HalfPlane>,
     /// For each plane, its code: `2k` (row k, upper) / `2k+1` (row k,
     /// lower), `2m` / `2m+1` for `K_{i+1}` above / below.
     code: Vec<usize>,
+    /// Number of planes of the current stage.
+    np: usize,
     /// Code -> plane index at the current stage (valid if `code[slot[c]] == c`).
     slot: Vec<usize>,
     /// Number of planes from rows (the ones before the two of `K_{i+1}`).
@@ -319,8 +323,9 @@ fn last_range(cs: &ConstraintSet, x_end: f64) -> Result<LastRange, Infeasible> {
 impl Stage {
     fn new(m: usize) -> Self {
         Stage {
-            planes: Vec::with_capacity(2 * m + 2),
-            code: Vec::with_capacity(2 * m + 2),
+            planes: vec![HalfPlane { a: [0.0; 2], b: 0.0 }; 2 * m + 2],
+            code: vec![usize::MAX; 2 * m + 2],
+            np: 0,
             slot: vec![usize::MAX; 2 * m + 2],
             row_planes: 0,
             rest_ok: true,
@@ -332,9 +337,15 @@ impl Stage {
     }
 
     fn push(&mut self, h: HalfPlane, code: usize) {
-        self.slot[code] = self.planes.len();
-        self.planes.push(h);
-        self.code.push(code);
+        self.slot[code] = self.np;
+        self.planes[self.np] = h;
+        self.code[self.np] = code;
+        self.np += 1;
+    }
+
+    /// The half-planes of the current stage.
+    fn planes(&self) -> &[HalfPlane] {
+        &self.planes[..self.np]
     }
 
     /// Fill with the rows of point i (in their order) and `K_{i+1}`. Kept
@@ -344,9 +355,8 @@ impl Stage {
     fn build(&mut self, cs: &ConstraintSet, i: usize, next: (f64, f64)) -> Result<(), Infeasible> {
         let rows = cs.rows(i);
         let m = rows.len();
-        let Stage { planes, code, slot, .. } = self;
-        planes.clear();
-        code.clear();
+        let (planes, code, slot) = (&mut self.planes[..], &mut self.code[..], &mut self.slot[..]);
+        let mut np = 0;
         let (mut xlo, mut xhi) = (0.0, f64::INFINITY);
         // Row and side of the x bounds (NONE_ROW: x >= 0 below, nothing above).
         const NONE_ROW: usize = usize::MAX;
@@ -361,14 +371,16 @@ impl Stage {
             rest_ok &= l <= g && g <= h;
             if a != 0.0 {
                 if h < f64::INFINITY {
-                    slot[2 * k] = planes.len();
-                    planes.push(HalfPlane { a: [a, b], b: h - g });
-                    code.push(2 * k);
+                    slot[2 * k] = np;
+                    planes[np] = HalfPlane { a: [a, b], b: h - g };
+                    code[np] = 2 * k;
+                    np += 1;
                 }
                 if l > f64::NEG_INFINITY {
-                    slot[2 * k + 1] = planes.len();
-                    planes.push(HalfPlane { a: [-a, -b], b: g - l });
-                    code.push(2 * k + 1);
+                    slot[2 * k + 1] = np;
+                    planes[np] = HalfPlane { a: [-a, -b], b: g - l };
+                    code[np] = 2 * k + 1;
+                    np += 1;
                 }
             } else if b != 0.0 {
                 let (xu, xl, su, sl) = if b > 0.0 {
@@ -392,12 +404,13 @@ impl Stage {
                 }
             }
         }
+        self.np = np;
         self.xlo = xlo;
         self.xhi = xhi;
         self.xlo_org =
             if xlo_k == NONE_ROW { Origin::NonNegative } else { Origin::Row { point: i, k: xlo_k, side: xlo_side } };
         self.xhi_org = (xhi_k != NONE_ROW).then_some(Origin::Row { point: i, k: xhi_k, side: xhi_side });
-        self.row_planes = self.planes.len();
+        self.row_planes = self.np;
         self.rest_ok = rest_ok;
         let delta = cs.s[i + 1] - cs.s[i];
         if next.1 < f64::INFINITY {
@@ -410,7 +423,7 @@ impl Stage {
     /// The current plane index of a code, if present.
     fn index_of(&self, code: usize) -> Option<usize> {
         let idx = *self.slot.get(code)?;
-        (idx < self.code.len() && self.code[idx] == code).then_some(idx)
+        (idx < self.np && self.code[idx] == code).then_some(idx)
     }
 
     /// Origin of an LP constraint at stage i.
@@ -534,7 +547,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
                 nw += 1;
             }
         }
-        let hi = match lp2::maximise([0.0, 1.0], &stage.planes, bounds.0, bounds.1, &warm[..nw]) {
+        let hi = match lp2::maximise([0.0, 1.0], stage.planes(), bounds.0, bounds.1, &warm[..nw]) {
             Outcome::Optimal { p, active } => {
                 warm_max = warm_codes(&stage, &active);
                 if i == 0 {
@@ -565,7 +578,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
                 nw += 1;
             }
         }
-        let lo = match lp2::minimise([0.0, 1.0], &stage.planes, bounds.0, bounds.1, &warm[..nw]) {
+        let lo = match lp2::minimise([0.0, 1.0], stage.planes(), bounds.0, bounds.1, &warm[..nw]) {
             Outcome::Optimal { p, active } => {
                 warm_min = warm_codes(&stage, &active);
                 if i == 0 {
