@@ -372,8 +372,15 @@ impl<'a> Work<'a> {
             let l = (lo - g) * r;
             let h = (hi - g) * r;
             let (pl_k, pu_k) = if r > 0.0 { (l, h) } else { (h, l) };
-            umin0 = umin0.max(pl_k);
-            umax0 = umax0.min(pu_k);
+            // Plain comparisons: the bounds are never NaN here (finite
+            // coefficients, lo < inf, hi > -inf), so f64::max's NaN handling
+            // is dead weight in this loop.
+            if pl_k > umin0 {
+                umin0 = pl_k;
+            }
+            if pu_k < umax0 {
+                umax0 = pu_k;
+            }
             if pu_k.is_finite() && (q < su || (q == su && pu_k < pu)) {
                 su = q;
                 pu = pu_k;
