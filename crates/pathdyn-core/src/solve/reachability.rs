@@ -99,11 +99,15 @@ struct LastRange {
 /// The scratch of one backward stage, reused for every stage.
 struct Stage {
     /// Half-planes in (u, x): the rows of point i with alpha != 0, then the
-    /// two of `K_{i+1}`.
+    /// two of `K_{i+1}`; the first `np` entries are the current stage's (a
+    /// buffer of fixed length 2m+2, written by index: no `Vec::push` with its
+    /// length reloaded from memory after every store).
     planes: Vec<HalfPlane>,
     /// For each plane, its code: `2k` (row k, upper) / `2k+1` (row k,
     /// lower), `2m` / `2m+1` for `K_{i+1}` above / below.
     code: Vec<usize>,
+    /// Number of planes of the current stage.
+    np: usize,
     /// Code -> plane index at the current stage (valid if `code[slot[c]] == c`).
     slot: Vec<usize>,
     /// Number of planes from rows (the ones before the two of `K_{i+1}`).
@@ -319,8 +323,9 @@ fn last_range(cs: &ConstraintSet, x_end: f64) -> Result<LastRange, Infeasible> {
 impl Stage {
     fn new(m: usize) -> Self {
         Stage {
-            planes: Vec::with_capacity(2 * m + 2),
-            code: Vec::with_capacity(2 * m + 2),
+            planes: vec![HalfPlane { a: [0.0; 2], b: 0.0 }; 2 * m + 2],
+            code: vec![usize::MAX; 2 * m + 2],
+            np: 0,
             slot: vec![usize::MAX; 2 * m + 2],
             row_planes: 0,
             rest_ok: true,
@@ -332,21 +337,30 @@ impl Stage {
     }
 
     fn push(&mut self, h: HalfPlane, code: usize) {
-        self.slot[code] = self.planes.len();
-        self.planes.push(h);
-        self.code.push(code);
+        self.slot[code] = self.np;
+        self.planes[self.np] = h;
+        self.code[self.np] = code;
+        self.np += 1;
     }
 
-    /// Fill with the rows of point i (in their order) and `K_{i+1}`.
+    /// The half-planes of the current stage.
+    fn planes(&self) -> &[HalfPlane] {
+        &self.planes[..self.np]
+    }
+
+    /// Fill with the rows of point i (in their order) and `K_{i+1}`. Kept
+    /// out of line, with its running bounds in locals, so that the row loop
+    /// has registers of its own (inlined into [`solve`] it spilled them).
+    #[inline(never)]
     fn build(&mut self, cs: &ConstraintSet, i: usize, next: (f64, f64)) -> Result<(), Infeasible> {
         let rows = cs.rows(i);
         let m = rows.len();
-        self.planes.clear();
-        self.code.clear();
-        self.xlo = 0.0;
-        self.xhi = f64::INFINITY;
-        self.xlo_org = Origin::NonNegative;
-        self.xhi_org = None;
+        let (planes, code, slot) = (&mut self.planes[..], &mut self.code[..], &mut self.slot[..]);
+        let mut np = 0;
+        let (mut xlo, mut xhi) = (0.0, f64::INFINITY);
+        // Row and side of the x bounds (NONE_ROW: x >= 0 below, nothing above).
+        const NONE_ROW: usize = usize::MAX;
+        let (mut xlo_k, mut xlo_side, mut xhi_k, mut xhi_side) = (NONE_ROW, Side::Lower, NONE_ROW, Side::Upper);
         let mut rest_ok = true;
         let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi).enumerate();
         for (k, ((((&a, &b), &g), &l), &h)) in it {
@@ -357,10 +371,16 @@ impl Stage {
             rest_ok &= l <= g && g <= h;
             if a != 0.0 {
                 if h < f64::INFINITY {
-                    self.push(HalfPlane { a: [a, b], b: h - g }, 2 * k);
+                    slot[2 * k] = np;
+                    planes[np] = HalfPlane { a: [a, b], b: h - g };
+                    code[np] = 2 * k;
+                    np += 1;
                 }
                 if l > f64::NEG_INFINITY {
-                    self.push(HalfPlane { a: [-a, -b], b: g - l }, 2 * k + 1);
+                    slot[2 * k + 1] = np;
+                    planes[np] = HalfPlane { a: [-a, -b], b: g - l };
+                    code[np] = 2 * k + 1;
+                    np += 1;
                 }
             } else if b != 0.0 {
                 let (xu, xl, su, sl) = if b > 0.0 {
@@ -368,13 +388,11 @@ impl Stage {
                 } else {
                     ((l - g) / b, (h - g) / b, Side::Lower, Side::Upper)
                 };
-                if xu < self.xhi {
-                    self.xhi = xu;
-                    self.xhi_org = Some(Origin::Row { point: i, k, side: su });
+                if xu < xhi {
+                    (xhi, xhi_k, xhi_side) = (xu, k, su);
                 }
-                if xl > self.xlo {
-                    self.xlo = xl;
-                    self.xlo_org = Origin::Row { point: i, k, side: sl };
+                if xl > xlo {
+                    (xlo, xlo_k, xlo_side) = (xl, k, sl);
                 }
             } else {
                 let what = "this limit does not depend on the motion and is violated here";
@@ -386,7 +404,13 @@ impl Stage {
                 }
             }
         }
-        self.row_planes = self.planes.len();
+        self.np = np;
+        self.xlo = xlo;
+        self.xhi = xhi;
+        self.xlo_org =
+            if xlo_k == NONE_ROW { Origin::NonNegative } else { Origin::Row { point: i, k: xlo_k, side: xlo_side } };
+        self.xhi_org = (xhi_k != NONE_ROW).then_some(Origin::Row { point: i, k: xhi_k, side: xhi_side });
+        self.row_planes = self.np;
         self.rest_ok = rest_ok;
         let delta = cs.s[i + 1] - cs.s[i];
         if next.1 < f64::INFINITY {
@@ -399,7 +423,7 @@ impl Stage {
     /// The current plane index of a code, if present.
     fn index_of(&self, code: usize) -> Option<usize> {
         let idx = *self.slot.get(code)?;
-        (idx < self.code.len() && self.code[idx] == code).then_some(idx)
+        (idx < self.np && self.code[idx] == code).then_some(idx)
     }
 
     /// Origin of an LP constraint at stage i.
@@ -523,7 +547,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
                 nw += 1;
             }
         }
-        let hi = match lp2::maximise([0.0, 1.0], &stage.planes, bounds.0, bounds.1, &warm[..nw]) {
+        let hi = match lp2::maximise([0.0, 1.0], stage.planes(), bounds.0, bounds.1, &warm[..nw]) {
             Outcome::Optimal { p, active } => {
                 warm_max = warm_codes(&stage, &active);
                 if i == 0 {
@@ -554,7 +578,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
                 nw += 1;
             }
         }
-        let lo = match lp2::minimise([0.0, 1.0], &stage.planes, bounds.0, bounds.1, &warm[..nw]) {
+        let lo = match lp2::minimise([0.0, 1.0], stage.planes(), bounds.0, bounds.1, &warm[..nw]) {
             Outcome::Optimal { p, active } => {
                 warm_min = warm_codes(&stage, &active);
                 if i == 0 {
@@ -617,16 +641,16 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
         // are compared cross-multiplied, so that the loop divides nowhere.
         let (mut hn, mut hd, mut hk) = (f64::INFINITY, 1.0, None::<(usize, Side)>);
         let (mut ln, mut ld, mut lk) = (f64::NEG_INFINITY, 1.0, None::<(usize, Side)>);
-        for k in 0..m {
-            let a = rows.alpha[k];
+        let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi).enumerate();
+        for (k, ((((&a, &b), &g), &lo), &hi)) in it {
             if a == 0.0 {
                 continue;
             }
-            let r = rows.beta[k] * xi + rows.gamma[k];
+            let r = b * xi + g;
             let (un, lnum, den, su, sl) = if a > 0.0 {
-                (rows.hi[k] - r, rows.lo[k] - r, a, Side::Upper, Side::Lower)
+                (hi - r, lo - r, a, Side::Upper, Side::Lower)
             } else {
-                (r - rows.lo[k], r - rows.hi[k], -a, Side::Lower, Side::Upper)
+                (r - lo, r - hi, -a, Side::Lower, Side::Upper)
             };
             if un * hd < hn * den {
                 (hn, hd, hk) = (un, den, Some((k, su)));
