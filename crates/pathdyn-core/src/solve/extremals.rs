@@ -37,6 +37,12 @@
 //!    no longer a sink (§5.2: the switching point); from there a min-extremal
 //!    runs backward until it meets the profile built so far, and a new
 //!    max-extremal runs forward.
+//!    Where a curve leaves the admissible region below instead (`x < x_lo`;
+//!    next to zero-inertia points, where the discrete max-acceleration step
+//!    is decreasing in x, even from the MVC), the sets of points from which
+//!    the end can still be reached are computed once backward, and the
+//!    max-extremal from the start is integrated again clipped to their top
+//!    (see `clipped_curves`).
 //! 4. The profile is the pointwise minimum of these curves and the MVC. A final
 //!    check (and, where a junction of two curves is off by more than rounding,
 //!    a documented repair that only lowers x) makes every grid point satisfy
@@ -106,6 +112,12 @@ pub const KINK_RATIO: f64 = 0.5;
 /// `|u_min| + |u_max|` at the vertex: a smooth MVC near its extremum changes
 /// slope by O(d x'') while a kink changes it by O(1) in u's units.
 pub const KINK_U_FRACTION: f64 = 0.05;
+
+/// To find the row that gives a positive lower bound `x_lo` of a point, the
+/// u interval is cut this far (relative) below it, where it is empty: far
+/// above the rounding of `x_lo` (a few ulps), far below the distance to the
+/// next vertex of a polygon of a physical problem.
+const LO_ROW_REL: f64 = 1e-6;
 
 /// Where rounding stalls Newton's method a few ulps outside the exact MVC
 /// vertex (`f` a few ulps below 0 and the step rounding to nothing), it moves
@@ -597,9 +609,26 @@ impl<'a> Work<'a> {
             Ok(xb)
         } else if xa - xb <= VERTEX_SLACK_REL * xb.abs().max(y.abs()) {
             Ok(xb.max(0.0))
+        } else if ra.0 == NONE {
+            // The step set's lower end is x_lo of point i (no row of the step
+            // itself): name the row that forbids slower motion there.
+            Err(self.lo_row(i).unwrap_or(ra))
         } else {
             Err(ra)
         }
+    }
+
+    /// The row that gives the lower bound `x_lo` of point i where the limits
+    /// forbid slow motion there (`x_lo > 0`): the one that closes the u
+    /// interval just below it. None where `x_lo = 0`.
+    fn lo_row(&self, i: usize) -> Option<(usize, Side)> {
+        let xlo = *self.xlo.get(i)?;
+        if xlo <= 0.0 {
+            return None;
+        }
+        let below = xlo * (1.0 - LO_ROW_REL);
+        let c = self.cut(i, below);
+        self.closing_of(i, below, &c)
     }
 
     /// Whether the MVC at point k is a sink: even `u_min` at the MVC carries
@@ -717,6 +746,73 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
             ));
         }
     }
+    let (mut x, extremals, mut switch_points) = match extremal_curves(&w, x0, x1, start_speed, end_speed) {
+        Ok(c) => c,
+        // The construction above gives up where a curve leaves the admissible
+        // region below (x < x_lo, e.g. a max-extremal from a switching point
+        // next to a zero-inertia point) or cannot brake onto a switching
+        // point over it; the clipped construction decides such problems
+        // exactly. Its error is reported where the first names no joint.
+        Err(e) => match clipped_curves(&w, x0, x1) {
+            Ok(c) => c,
+            Err(f) => return Err(if e.joint.is_some() || f.joint.is_none() { e } else { f }),
+        },
+    };
+    // 4. Check every step under the discrete reading; repair by lowering x
+    //    (backward, so that a lowered x_i is checked again in step i-1).
+    let mut active = vec![None; n];
+    let u_of = |x: &[f64], i: usize| (x[i + 1] - x[i]) / (s[i + 1] - s[i]);
+    // The rounding error of u_i = (x_{i+1} - x_i) / ds: a few ulps of the
+    // x's, divided by ds. On fine grids (ds ~ 1e-5) it is far above
+    // REPAIR_REL relative to the rows, and must not count as a violation.
+    let u_err = |x: &[f64], i: usize| U_ROUND_ULPS * f64::EPSILON * (x[i].abs() + x[i + 1].abs()) / (s[i + 1] - s[i]);
+    let last = scan(cs, n - 1, u_of(&x, n - 2), u_err(&x, n - 2), x[n - 1]);
+    active[n - 1] = last.active;
+    for i in (0..n - 1).rev() {
+        let mut sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
+        let mut excess = sc.excess;
+        if i + 2 == n {
+            excess = excess.max(last.excess);
+        }
+        if excess > REPAIR_REL {
+            let (xa, xb, ra, _) = w.step_set(i, x[i + 1]);
+            let ok = xa <= xb + VERTEX_SLACK_REL * xb.abs().max(x[i + 1].abs());
+            // x_i below the step set cannot be mended by lowering it; when it
+            // is below by no more than the rounding that curves integrated
+            // over many fine steps carry (LIFT_REL), it is lifted onto the set
+            // (the step before is checked next and mended in turn).
+            let slack = LIFT_REL * xa.abs().max(x[i + 1].abs());
+            if i == 0 || !ok || x[i] < xa - slack {
+                let ra = if ra.0 == NONE { w.lo_row(i).unwrap_or(ra) } else { ra };
+                let row = sc.worst.or(last.worst.filter(|_| i + 2 == n)).or(Some(ra));
+                return Err(fail(
+                    cs,
+                    i,
+                    row,
+                    format!("the curves cannot be joined here within the limits ({})", row_name(cs, row)),
+                ));
+            }
+            x[i] = xb.min(x[i]).max(xa);
+            sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
+        }
+        active[i] = sc.active;
+    }
+    switch_points.sort_by(|a, b| a.s.total_cmp(&b.s));
+    Ok(ExtremalSolution { profile: Profile { s: s.clone(), x }, mvc_x: w.xl, switch_points, extremals, active })
+}
+
+/// Steps 2 and 3 of the construction (see the module docs): the profile
+/// (before the final check), the curves and the switching points.
+fn extremal_curves(
+    w: &Work,
+    x0: f64,
+    x1: f64,
+    start_speed: f64,
+    end_speed: f64,
+) -> Result<(Vec<f64>, Vec<Extremal>, Vec<SwitchPoint>), Infeasible> {
+    let cs = w.cs;
+    let n = w.n;
+    let s = &cs.s;
     let mut x = w.xl.clone();
     let mut extremals: Vec<Extremal> = Vec::new();
     let mut switch_points: Vec<SwitchPoint> = Vec::new();
@@ -906,46 +1002,149 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
         i0 = sw;
     }
 
-    // 4. Check every step under the discrete reading; repair by lowering x
-    //    (backward, so that a lowered x_i is checked again in step i-1).
-    let mut active = vec![None; n];
-    let u_of = |x: &[f64], i: usize| (x[i + 1] - x[i]) / (s[i + 1] - s[i]);
-    // The rounding error of u_i = (x_{i+1} - x_i) / ds: a few ulps of the
-    // x's, divided by ds. On fine grids (ds ~ 1e-5) it is far above
-    // REPAIR_REL relative to the rows, and must not count as a violation.
-    let u_err = |x: &[f64], i: usize| U_ROUND_ULPS * f64::EPSILON * (x[i].abs() + x[i + 1].abs()) / (s[i + 1] - s[i]);
-    let last = scan(cs, n - 1, u_of(&x, n - 2), u_err(&x, n - 2), x[n - 1]);
-    active[n - 1] = last.active;
+    Ok((x, extremals, switch_points))
+}
+
+/// Step 3 where the curves of [`extremal_curves`] leave the admissible
+/// region below (`x < x_lo`, with `x_lo = 0` unless the limits forbid slow
+/// motion) or cannot brake onto a switching point over it. On the random
+/// robots of the robust test this happens at switching points next to a
+/// zero-inertia point: there the row of `u_max` has a tiny `alpha`, `u_max`
+/// falls steeply with x, and the discrete step `x -> x + d u_max(x)` is
+/// decreasing (`1 + d du_max/dx` of -3 to -17 measured): a max-extremal
+/// started on the MVC lands below 0 while a lower start would go on, so the
+/// switching point is not on the profile and no max/min-extremal pair
+/// through the MVC is. A trajectory that reaches the lower boundary from
+/// above dies there, so the profile must stay among the points from which the
+/// end can still be reached. Once, backward: the set `K_i = [k_lo_i, k_hi_i]`
+/// of such `x_i` (exact under the discrete reading: the rows of step i are
+/// linear in `(x_i, x_{i+1})`, so `K_i` is the projection of a convex polygon,
+/// one exact 2-variable LP per end). Where the step is monotone its top is
+/// the field's upper envelope (the min-extremals of eq. 23 from the end and
+/// from the switching points, and the MVC). Then forward: the max-extremal
+/// from the start, clipped to `k_hi` (where it is clipped, the profile
+/// follows the top of the sets; where it leaves the clip on the MVC, that
+/// point is reported as a switching point). Every step is admissible because
+/// `x_i` in `K_i` leaves some `x_{i+1}` in `K_{i+1}`, the largest being
+/// `min(x_i + d u_max(x_i), k_hi_{i+1})`.
+fn clipped_curves(w: &Work, x0: f64, x1: f64) -> Result<(Vec<f64>, Vec<Extremal>, Vec<SwitchPoint>), Infeasible> {
+    use crate::solve::lp2::{self, Constraint, HalfPlane, Outcome};
+    let cs = w.cs;
+    let (n, m) = (w.n, w.m);
+    let s = &cs.s;
+    let mut khi = vec![x1; n];
+    let mut klo = vec![x1; n];
+    let mut planes: Vec<HalfPlane> = Vec::with_capacity(4 * m);
+    // The row of half-plane `q` of the list below and its side.
+    let row_of = |q: usize| -> (usize, Side) {
+        let k = (q / 2) % m;
+        (k, if q % 2 == 0 { Side::Upper } else { Side::Lower })
+    };
     for i in (0..n - 1).rev() {
-        let mut sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
-        let mut excess = sc.excess;
+        let d = s[i + 1] - s[i];
+        planes.clear();
+        // Rows of point i at ((y - x) / d, x), p = (x, y).
+        let o = i * m;
+        for k in 0..m {
+            let a = cs.alpha[o + k] / d;
+            let (c, g) = ([cs.beta[o + k] - a, a], cs.gamma[o + k]);
+            planes.push(HalfPlane { a: c, b: cs.hi[o + k] - g });
+            planes.push(HalfPlane { a: [-c[0], -c[1]], b: g - cs.lo[o + k] });
+        }
         if i + 2 == n {
-            excess = excess.max(last.excess);
-        }
-        if excess > REPAIR_REL {
-            let (xa, xb, ra, _) = w.step_set(i, x[i + 1]);
-            let ok = xa <= xb + VERTEX_SLACK_REL * xb.abs().max(x[i + 1].abs());
-            // x_i below the step set cannot be mended by lowering it; when it
-            // is below by no more than the rounding that curves integrated
-            // over many fine steps carry (LIFT_REL), it is lifted onto the set
-            // (the step before is checked next and mended in turn).
-            let slack = LIFT_REL * xa.abs().max(x[i + 1].abs());
-            if i == 0 || !ok || x[i] < xa - slack {
-                let row = sc.worst.or(last.worst.filter(|_| i + 2 == n)).or(Some(ra));
-                return Err(fail(
-                    cs,
-                    i,
-                    row,
-                    format!("the curves cannot be joined here within the limits ({})", row_name(cs, row)),
-                ));
+            // Rows of the last point at ((y - x) / d, y).
+            let o = (i + 1) * m;
+            for k in 0..m {
+                let a = cs.alpha[o + k] / d;
+                let (c, g) = ([-a, a + cs.beta[o + k]], cs.gamma[o + k]);
+                planes.push(HalfPlane { a: c, b: cs.hi[o + k] - g });
+                planes.push(HalfPlane { a: [-c[0], -c[1]], b: g - cs.lo[o + k] });
             }
-            x[i] = xb.min(x[i]).max(xa);
-            sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
         }
-        active[i] = sc.active;
+        let (lower, upper) = ([w.xlo[i], klo[i + 1]], [w.xl[i], khi[i + 1]]);
+        let closed = |conflict: [Option<Constraint>; 3]| -> Infeasible {
+            let row = conflict
+                .iter()
+                .find_map(|c| match c {
+                    Some(Constraint::Plane(q)) => Some(row_of(*q)),
+                    _ => None,
+                })
+                .or_else(|| w.lo_row(i))
+                .or_else(|| w.lo_row(i + 1));
+            let at =
+                if conflict.iter().any(|c| matches!(c, Some(Constraint::Plane(q)) if *q >= 2 * m)) { i + 1 } else { i };
+            fail(
+                cs,
+                at,
+                row,
+                format!(
+                    "no admissible speed here leads on to the end: too slow to stay within the limits or too fast to \
+                     brake ({})",
+                    row_name(cs, row)
+                ),
+            )
+        };
+        match lp2::maximise([1.0, 0.0], &planes, lower, upper, &[]) {
+            Outcome::Optimal { p, .. } => khi[i] = p[0],
+            Outcome::Unbounded => khi[i] = f64::INFINITY,
+            Outcome::Infeasible { conflict } => return Err(closed(conflict)),
+        }
+        match lp2::minimise([1.0, 0.0], &planes, lower, upper, &[]) {
+            Outcome::Optimal { p, .. } => klo[i] = p[0].min(khi[i]),
+            Outcome::Unbounded => klo[i] = w.xlo[i],
+            Outcome::Infeasible { conflict } => return Err(closed(conflict)),
+        }
     }
-    switch_points.sort_by(|a, b| a.s.total_cmp(&b.s));
-    Ok(ExtremalSolution { profile: Profile { s: s.clone(), x }, mvc_x: w.xl, switch_points, extremals, active })
+    let slack = LIFT_REL * khi[0].abs().max(x0);
+    if x0 > khi[0] + slack || x0 < klo[0] - slack {
+        let row = if x0 < klo[0] { w.lo_row(0) } else { None };
+        return Err(fail(
+            cs,
+            0,
+            row,
+            format!(
+                "the start speed {:.6} leads to the end by no motion within the limits (admissible from {:.6} to \
+                 {:.6}; {})",
+                x0.sqrt(),
+                klo[0].max(0.0).sqrt(),
+                khi[0].max(0.0).sqrt(),
+                row_name(cs, row)
+            ),
+        ));
+    }
+    let mut x = vec![0.0; n];
+    x[0] = x0.clamp(klo[0], khi[0]);
+    let mut extremals: Vec<Extremal> = Vec::new();
+    let mut switch_points: Vec<SwitchPoint> = Vec::new();
+    let mut cur = Extremal { kind: ExtremalKind::Max, s: vec![s[0]], x: vec![x[0]] };
+    for j in 0..n - 1 {
+        let (_, umax) = w.cut_values(j, x[j]);
+        let free = x[j] + (s[j + 1] - s[j]) * umax;
+        let clipped = !(free < khi[j + 1]);
+        let kind = if clipped { ExtremalKind::Min } else { ExtremalKind::Max };
+        if kind != cur.kind {
+            if kind == ExtremalKind::Max && j > 0 && x[j] >= w.xl[j] * (1.0 - ON_MVC_REL) {
+                switch_points.push(SwitchPoint { s: s[j], kind: w.classify(j) });
+            }
+            let done = std::mem::replace(&mut cur, Extremal { kind, s: vec![s[j]], x: vec![x[j]] });
+            if done.s.len() > 1 {
+                extremals.push(done);
+            }
+        }
+        x[j + 1] = if clipped { khi[j + 1] } else { free }.max(klo[j + 1]);
+        if !x[j + 1].is_finite() {
+            return Err(fail(
+                cs,
+                j + 1,
+                None,
+                "no row bounds the acceleration or the speed here: the profile is unbounded".into(),
+            ));
+        }
+        cur.s.push(s[j + 1]);
+        cur.x.push(x[j + 1]);
+    }
+    extremals.push(cur);
+    Ok((x, extremals, switch_points))
 }
 
 /// What one pass over the rows of a point at `(u, x)` finds.
