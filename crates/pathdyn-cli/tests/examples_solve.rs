@@ -5,18 +5,12 @@
 //! the joint and the limit; `pathdyn space`, `coefficients` and `plot` work
 //! on them too.
 
+mod support;
+
 use serde_json::Value;
 use std::fs;
 use std::path::Path;
-use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pathdyn")).args(args).output().expect("the binary runs")
-}
-
-fn ok(o: &Output, what: &str) {
-    assert!(o.status.success(), "{what}: exit {:?}\n{}", o.status.code(), String::from_utf8_lossy(&o.stderr));
-}
+use support::{ok, run};
 
 fn read(p: &Path) -> Value {
     serde_json::from_slice(&fs::read(p).unwrap()).unwrap()

@@ -21,12 +21,15 @@
 //! explicit constants, and a failure prints the seed and the input. The
 //! long-running libFuzzer version of the same lives in `fuzz/`.
 
+mod support;
+
 use pathdyn_cli::problem::{Limits, PathSpec, PerJoint, Problem, ProblemError, RobotSource, TorqueLimits};
 use pathdyn_cli::tables::{read_joint_waypoints, read_points, read_profile, TableError};
 use pathdyn_core::robot::JointLimits;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant};
+use support::manifest;
 
 /// Generated problem files per run.
 const TOML_CASES: u64 = 5000;
@@ -856,10 +859,6 @@ fn run_tables(file: &Path, text: &str, header_len: usize, clean: Option<&(Vec<St
 }
 
 // ------------------------------------------------------------------- tests --
-
-fn manifest() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
 
 /// A folder with the bad-problem corpus's CSVs under `data/`, a good points
 /// file, and a slot `data/gen.csv` for generated tables.

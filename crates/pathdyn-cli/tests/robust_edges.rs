@@ -4,18 +4,12 @@
 //! reason for exit 2; s, joint and limit for exit 3), and that a failed run
 //! writes nothing (item 4).
 
+mod support;
+
 use serde_json::Value;
 use std::fs;
-use std::path::Path;
 use std::process::{Command, Output};
-
-fn run(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pathdyn")).args(args).output().expect("the binary runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use support::{files_in as listing, run, stderr};
 
 /// Write `problem` (and its side files) into a fresh folder and run `solve`
 /// on it; returns the folder, the output and the result (on success).
@@ -529,13 +523,6 @@ fn a_grid_of_ten_to_the_six_points_solves_in_bounded_memory() {
 }
 
 // ------------------------------------------------------ atomic result files
-
-fn listing(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> =
-        fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into()).collect();
-    v.sort();
-    v
-}
 
 #[test]
 fn a_failed_run_leaves_no_result_or_temporary_file_and_keeps_an_older_result() {
