@@ -1,41 +1,16 @@
 //! The recursions allocate nothing once the workspace and outputs exist:
 //! a counting global allocator (per thread) sees no allocation during them.
 
-mod dynamics_support;
+mod support;
 
-use dynamics_support::*;
 use nalgebra::{DMatrix, Matrix6xX};
 use pathdyn_core::robot::dynamics::*;
 use pathdyn_core::robot::kinematics::{tip_jacobian, tip_jacobian_dot, tip_jacobian_dot_qd};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+use support::alloc::{allocs, Counting};
+use support::dynamics::*;
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn allocs() -> usize {
-    ALLOCS.with(|c| c.get())
-}
 
 #[test]
 fn recursions_do_not_allocate() {

@@ -2,13 +2,13 @@
 //! a single pendulum about an arbitrary axis, the planar two-link arm, a
 //! mass sliding vertically, and a cart-pole (prismatic + revolute).
 
-mod dynamics_support;
+mod support;
 
-use dynamics_support::*;
 use nalgebra::{DMatrix, Isometry3, Matrix3, Matrix6xX, Rotation3, Translation3, Unit, UnitQuaternion, Vector3};
 use pathdyn_core::robot::dynamics::*;
 use pathdyn_core::robot::kinematics::{tip_jacobian, tip_jacobian_dot_qd, tip_pose};
 use pathdyn_core::robot::{Chain, Inertia, Joint, JointKind, JointLimits};
+use support::dynamics::*;
 
 /// Closed forms and the recursions differ by rounding only.
 const TOL: f64 = 1e-10;

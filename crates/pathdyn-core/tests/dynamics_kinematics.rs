@@ -1,12 +1,12 @@
 //! Tip kinematics against finite differences of the tip pose, on the
 //! vertical arms and on random chains with prismatic joints.
 
-mod dynamics_support;
+mod support;
 
-use dynamics_support::*;
 use nalgebra::{Isometry3, Matrix6xX, Vector3, Vector6};
 use pathdyn_core::robot::kinematics::*;
 use pathdyn_core::robot::Chain;
+use support::dynamics::*;
 
 /// Finite-difference step and the agreement expected of a central
 /// difference (truncation ~ H^2, rounding ~ 1e-16 / H).

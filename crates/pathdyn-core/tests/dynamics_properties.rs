@@ -3,14 +3,14 @@
 //! (random origins, axes, inertias, some prismatic joints). Each test checks
 //! one algorithm against another or against a physical law.
 
-mod dynamics_support;
+mod support;
 
-use dynamics_support::*;
 use nalgebra::Matrix6xX;
 use nalgebra::{DMatrix, DVector, Isometry3, Matrix3, Translation3, UnitQuaternion};
 use pathdyn_core::robot::dynamics::*;
 use pathdyn_core::robot::kinematics::{tip_jacobian, tip_pose};
 use pathdyn_core::robot::Chain;
+use support::dynamics::*;
 
 /// Random states per chain.
 const STATES: usize = 25;

@@ -5,16 +5,15 @@
 //! Bang-bang time: T = 2 sqrt(L m / Fmax); with a speed limit v (row in x
 //! only, beta = 1, hi = v^2) the trapezoid T = L / v + v m / Fmax.
 
+mod support;
+
 use pathdyn_core::solve::extremals::{solve, ExtremalSolution};
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
+use support::cuts::grid;
 
 const M: f64 = 2.0;
 const FMAX: f64 = 3.0;
 const L: f64 = 1.5;
-
-fn grid(n: usize, len: f64) -> Vec<f64> {
-    (0..n).map(|i| len * i as f64 / (n - 1) as f64).collect()
-}
 
 fn point_mass(n: usize, vmax: Option<f64>) -> ConstraintSet {
     let mut cs = ConstraintSet::new(grid(n, L));

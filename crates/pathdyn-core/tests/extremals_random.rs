@@ -4,9 +4,12 @@
 //! bisection on brute-force cuts) and against a dense dynamic programme over
 //! x levels (an upper bound on the optimal time that tends to it).
 
+mod support;
+
 use pathdyn_core::solve::extremals::solve;
 use pathdyn_core::solve::Profile;
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
+use support::cuts::{cut, largest};
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -45,50 +48,6 @@ fn random_set(seed: &mut u64) -> ConstraintSet {
         (0.0, 1.0, 0.0, f64::NEG_INFINITY, 1.5 + (w * sv[i] + p).sin())
     });
     cs
-}
-
-fn cut(cs: &ConstraintSet, i: usize, x: f64) -> (f64, f64) {
-    let r = cs.rows(i);
-    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    for k in 0..r.len() {
-        let t = r.beta[k] * x + r.gamma[k];
-        if r.alpha[k] == 0.0 {
-            if t < r.lo[k] || t > r.hi[k] {
-                return (1.0, -1.0);
-            }
-            continue;
-        }
-        let (a, b) = ((r.lo[k] - t) / r.alpha[k], (r.hi[k] - t) / r.alpha[k]);
-        lo = lo.max(a.min(b));
-        hi = hi.min(a.max(b));
-    }
-    (lo, hi)
-}
-
-fn largest(ok: impl Fn(f64) -> bool, cap: f64) -> Option<f64> {
-    if ok(cap) {
-        return Some(cap);
-    }
-    let samples = 4000;
-    let mut good = None;
-    for j in (0..samples).rev() {
-        let x = cap * j as f64 / samples as f64;
-        if ok(x) {
-            good = Some(x);
-            break;
-        }
-    }
-    let mut a = good?;
-    let mut b = (a + cap / samples as f64).min(cap);
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if ok(m) {
-            a = m
-        } else {
-            b = m
-        }
-    }
-    Some(a)
 }
 
 /// Greedy largest-feasible profile (see extremals_hard.rs for the same idea).

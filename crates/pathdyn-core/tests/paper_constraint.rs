@@ -2,22 +2,12 @@
 //! the default arm: the direct KKT solve against the projected coefficients
 //! of eq. (12).
 
+mod support;
+
 use nalgebra::{DMatrix, DVector, Vector3};
 use pathdyn_core::robot::builtin::VerticalArm;
 use pathdyn_core::robot::paper::*;
-
-/// splitmix64, deterministic.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    }
-}
+use support::rng::SplitMix64 as Rng;
 
 const CENTER: [f64; 3] = [0.55, 0.1, 0.3];
 const RADIUS: f64 = 0.2;

@@ -4,27 +4,14 @@
 // Body and joint indices are the mathematics here; keep them explicit.
 #![allow(clippy::needless_range_loop)]
 
+mod support;
+
 use nalgebra::{DVector, Matrix3, Vector3};
 use pathdyn_core::robot::builtin::{Link, VerticalArm};
 use pathdyn_core::robot::paper::*;
+use support::rng::SplitMix64 as Rng;
 
 const G: f64 = 9.81;
-
-/// splitmix64, deterministic.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(lo, hi)).collect()
-    }
-}
 
 fn arms(rng: &mut Rng) -> Vec<VerticalArm> {
     let mut v = vec![VerticalArm::default()];

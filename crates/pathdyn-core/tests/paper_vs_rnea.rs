@@ -4,30 +4,17 @@
 //! paper.rs builds everything from the arm's parameters, the recursions from
 //! the `Chain` that `VerticalArm::chain` makes.
 
+mod support;
+
 use nalgebra::{DMatrix, DVector, Matrix6xX, Point3};
 use pathdyn_core::robot::builtin::{Link, VerticalArm};
 use pathdyn_core::robot::dynamics::{coriolis_torques, crba, forward_dynamics, gravity_torques, rnea, Workspace};
 use pathdyn_core::robot::kinematics::{body_poses, tip_jacobian, tip_pose};
 use pathdyn_core::robot::paper::*;
+use support::rng::SplitMix64 as Rng;
 
 /// Relative agreement asked of two exact formulations in f64.
 const REL: f64 = 1e-10;
-
-/// splitmix64, deterministic.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn vec(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(lo, hi)).collect()
-    }
-}
 
 fn random_arm(rng: &mut Rng, n: usize) -> VerticalArm {
     let links = (0..n)

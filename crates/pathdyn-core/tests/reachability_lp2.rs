@@ -2,28 +2,10 @@
 //! thousands of random LPs, degenerate ones included (duplicate and scaled
 //! rows, zero-width strips, zero rows, objectives parallel to an edge).
 
-use pathdyn_core::solve::lp2::{maximise, minimise, Constraint, HalfPlane, Outcome};
+mod support;
 
-/// SplitMix64: a small deterministic generator, so that failures repeat.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.f()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
+use pathdyn_core::solve::lp2::{maximise, minimise, Constraint, HalfPlane, Outcome};
+use support::rng::SplitMix64 as Rng;
 
 /// Tolerance of the reference: a vertex computed by Cramer's rule satisfies
 /// its own two lines to rounding; 1e-9 relative is far above that and far
@@ -130,30 +112,32 @@ fn random_lp(rng: &mut Rng) -> Lp {
     let mut planes: Vec<HalfPlane> = Vec::new();
     for _ in 0..n {
         let kind = rng.below(10);
-        let fresh =
-            |rng: &mut Rng| HalfPlane { a: [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)], b: rng.range(-0.5, 1.5) };
+        let fresh = |rng: &mut Rng| HalfPlane {
+            a: [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
+            b: rng.uniform(-0.5, 1.5),
+        };
         let h = match (kind, planes.last().copied()) {
             // scaled duplicate of the previous row
             (0, Some(p)) => {
-                let k = rng.range(0.1, 5.0);
+                let k = rng.uniform(0.1, 5.0);
                 HalfPlane { a: [p.a[0] * k, p.a[1] * k], b: p.b * k }
             }
             // the opposite side: a strip, sometimes of zero width
             (1, Some(p)) => {
-                let w = if rng.below(2) == 0 { 0.0 } else { rng.range(-0.3, 1.0) };
+                let w = if rng.below(2) == 0 { 0.0 } else { rng.uniform(-0.3, 1.0) };
                 HalfPlane { a: [-p.a[0], -p.a[1]], b: -p.b + w }
             }
             // zero row, mostly harmless
-            (2, _) => HalfPlane { a: [0.0, 0.0], b: rng.range(-0.1, 1.0) },
+            (2, _) => HalfPlane { a: [0.0, 0.0], b: rng.uniform(-0.1, 1.0) },
             // axis-parallel row
             (3, _) => {
                 let j = rng.below(2);
                 let mut a = [0.0; 2];
                 a[j] = if rng.below(2) == 0 { 1.0 } else { -1.0 };
-                HalfPlane { a, b: rng.range(-1.0, 1.0) }
+                HalfPlane { a, b: rng.uniform(-1.0, 1.0) }
             }
             // never binding
-            (4, _) if rng.below(3) == 0 => HalfPlane { a: [rng.range(-1.0, 1.0), 1.0], b: f64::INFINITY },
+            (4, _) if rng.below(3) == 0 => HalfPlane { a: [rng.uniform(-1.0, 1.0), 1.0], b: f64::INFINITY },
             _ => fresh(rng),
         };
         planes.push(h);
@@ -162,10 +146,10 @@ fn random_lp(rng: &mut Rng) -> Lp {
     let mut upper = [f64::INFINITY; 2];
     for j in 0..2 {
         if rng.below(3) > 0 {
-            lower[j] = rng.range(-2.0, 0.5);
+            lower[j] = rng.uniform(-2.0, 0.5);
         }
         if rng.below(3) > 0 {
-            upper[j] = rng.range(-0.5, 2.0);
+            upper[j] = rng.uniform(-0.5, 2.0);
         }
     }
     let c = match rng.below(6) {
@@ -175,7 +159,7 @@ fn random_lp(rng: &mut Rng) -> Lp {
             let h = planes[rng.below(planes.len())];
             h.a
         }
-        _ => [rng.range(-1.0, 1.0), rng.range(-1.0, 1.0)],
+        _ => [rng.uniform(-1.0, 1.0), rng.uniform(-1.0, 1.0)],
     };
     let mut first = Vec::new();
     for _ in 0..rng.below(3) {

@@ -5,31 +5,14 @@
 //! profile and no lattice state outside the controllable sets or above the
 //! greedy profile (global optimality and pointwise maximality).
 
+mod support;
+
 use pathdyn_core::solve::reachability::solve;
 use pathdyn_core::solve::Profile;
 use pathdyn_core::space::{ConstraintSet, Limit, RowTag};
+use support::rng::SplitMix64 as Rng;
 
 const INF: f64 = f64::INFINITY;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn f(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * self.f()
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
-    }
-}
 
 /// A random set on [0, 1] with N points. (u, x) = (0, 0) satisfies every row
 /// with margin, so standing still is feasible; |alpha| >= 0.5 and |beta| <= 3
@@ -45,15 +28,15 @@ fn random_set(rng: &mut Rng, n: usize) -> ConstraintSet {
         let mut vals = Vec::with_capacity(n);
         for _ in 0..n {
             let sg = if flips && rng.below(4) == 0 { -sign } else { sign };
-            let lo = if rng.below(5) == 0 { -INF } else { rng.range(-3.0, -1.0) };
-            let hi = if rng.below(5) == 0 { INF } else { rng.range(1.0, 3.0) };
-            vals.push((sg * rng.range(0.5, 2.0), rng.range(-3.0, 3.0), rng.range(-0.5, 0.5), lo, hi));
+            let lo = if rng.below(5) == 0 { -INF } else { rng.uniform(-3.0, -1.0) };
+            let hi = if rng.below(5) == 0 { INF } else { rng.uniform(1.0, 3.0) };
+            vals.push((sg * rng.uniform(0.5, 2.0), rng.uniform(-3.0, 3.0), rng.uniform(-0.5, 0.5), lo, hi));
         }
         cs.push_row(RowTag { joint: Some(r), limit: Limit::Torque }, |i| vals[i]);
     }
     let mut vals = Vec::with_capacity(n);
     for _ in 0..n {
-        vals.push((0.0, rng.range(0.5, 2.0), rng.range(-0.2, 0.2), -INF, rng.range(1.0, 4.0)));
+        vals.push((0.0, rng.uniform(0.5, 2.0), rng.uniform(-0.2, 0.2), -INF, rng.uniform(1.0, 4.0)));
     }
     cs.push_row(RowTag { joint: None, limit: Limit::ToolSpeed }, |i| vals[i]);
     cs
@@ -86,7 +69,7 @@ fn rows_hold_and_no_single_speed_can_be_raised() {
     for case in 0..200 {
         let n = 20 + rng.below(60);
         let cs = random_set(&mut rng, n);
-        let (v0, v1) = if rng.below(3) == 0 { (rng.range(0.0, 0.1), rng.range(0.0, 0.1)) } else { (0.0, 0.0) };
+        let (v0, v1) = if rng.below(3) == 0 { (rng.uniform(0.0, 0.1), rng.uniform(0.0, 0.1)) } else { (0.0, 0.0) };
         let sol = solve(&cs, v0, v1).unwrap_or_else(|e| panic!("case {case}: {e}"));
         let x = &sol.profile.x;
         let viol = max_violation(&cs, x);

@@ -2,40 +2,15 @@
 //! exist, also after the chain's joints change (the cache refreshes in
 //! place): a counting global allocator (per thread) sees no allocation.
 
-mod dynamics_support;
+mod support;
 
-use dynamics_support::{random_chain, random_state, Rng};
 use nalgebra::{Isometry3, Translation3};
 use pathdyn_core::robot::reactions::{joint_wrenches, path_reaction_coefficients, ReactionWorkspace};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-
-struct Counting;
-
-thread_local! {
-    static ALLOCS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(l) }
-    }
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        unsafe { System.dealloc(p, l) }
-    }
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        let _ = ALLOCS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(p, l, n) }
-    }
-}
+use support::alloc::{allocs, Counting};
+use support::dynamics::{random_chain, random_state, Rng};
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-fn allocs() -> usize {
-    ALLOCS.with(|c| c.get())
-}
 
 #[test]
 fn reaction_recursions_do_not_allocate() {

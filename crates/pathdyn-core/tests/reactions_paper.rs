@@ -11,32 +11,19 @@
 //! tau_j z_j is compared with our moment.
 #![allow(clippy::needless_range_loop)]
 
+mod support;
+
 use nalgebra::{Isometry3, Vector3};
 use pathdyn_core::robot::builtin::{Link, VerticalArm};
 use pathdyn_core::robot::dynamics::{rnea, Workspace};
 use pathdyn_core::robot::kinematics::body_poses;
 use pathdyn_core::robot::paper::paper_joint_reactions;
 use pathdyn_core::robot::reactions::{joint_wrenches, BearingLoads, ReactionWorkspace};
+use support::rng::SplitMix64 as Rng;
 
 /// Agreement asked by the issue: the KKT solve by LU and the recursion differ
 /// by rounding only, amplified by the KKT matrix's conditioning.
 const REL: f64 = 1e-9;
-
-/// splitmix64, deterministic.
-struct Rng(u64);
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn vec(&mut self, n: usize, r: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(-r, r)).collect()
-    }
-}
 
 fn arms() -> Vec<VerticalArm> {
     let mut three = VerticalArm::default();
@@ -66,9 +53,9 @@ fn rnea_reactions_equal_the_paper_multipliers_on_2_and_3_link_arms() {
         let mut poses = vec![Isometry3::identity(); n];
         for k in 0..30 {
             // Include rest (statics) and pure speed states.
-            let q = rng.vec(n, 3.0);
-            let qd = if k % 5 == 0 { vec![0.0; n] } else { rng.vec(n, 2.0) };
-            let qdd = if k % 7 == 0 { vec![0.0; n] } else { rng.vec(n, 5.0) };
+            let q = rng.vec(n, -3.0, 3.0);
+            let qd = if k % 5 == 0 { vec![0.0; n] } else { rng.vec(n, -2.0, 2.0) };
+            let qdd = if k % 7 == 0 { vec![0.0; n] } else { rng.vec(n, -5.0, 5.0) };
             joint_wrenches(&chain, &mut ws, &q, &qd, &qdd, &mut w);
             rnea(&chain, &mut dws, &q, &qd, &qdd, &mut tau);
             let paper = paper_joint_reactions(&arm, &q, &qd, &tau).unwrap();

@@ -4,9 +4,8 @@
 //! wrenches for the path projection.
 #![allow(clippy::needless_range_loop)]
 
-mod dynamics_support;
+mod support;
 
-use dynamics_support::{random_chain, random_state, test_chains, vertical_arm, Rng};
 use nalgebra::{Isometry3, Vector3};
 use pathdyn_core::path::JointSamples;
 use pathdyn_core::robot::dynamics::{rnea, Workspace};
@@ -17,6 +16,7 @@ use pathdyn_core::robot::Chain;
 use pathdyn_core::JointSeries;
 use serde_json::Value;
 use std::path::PathBuf;
+use support::dynamics::{random_chain, random_state, test_chains, vertical_arm, Rng};
 
 /// Relative agreement with Pinocchio: the data has 12 significant digits,
 /// the two RNEAs differ only by rounding.

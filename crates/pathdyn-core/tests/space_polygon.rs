@@ -3,27 +3,12 @@
 //! velocity curve against bisection, and the u-interval against the
 //! polygon's horizontal cut.
 
+mod support;
+
 use pathdyn_core::space::constraints::{Rows, Side};
 use pathdyn_core::space::cuts::{cut, polygon_by_cuts, simplify};
 use pathdyn_core::space::polygon::{u_interval, EdgeTag, Polygon, PolygonBuilder, PolygonError};
-
-/// splitmix64: a small seeded generator, so failures reproduce.
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E3779B97F4A7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58476D1CE4E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D049BB133111EB);
-        z ^ (z >> 31)
-    }
-    fn unif(&mut self, a: f64, b: f64) -> f64 {
-        a + (b - a) * ((self.next() >> 11) as f64 / (1u64 << 53) as f64)
-    }
-    fn chance(&mut self, p: f64) -> bool {
-        self.unif(0.0, 1.0) < p
-    }
-}
+use support::rng::SplitMix64 as Rng;
 
 #[derive(Clone, Debug, Default)]
 struct Set {
@@ -49,30 +34,30 @@ impl Set {
 /// Random strips; `anchored` ones all contain a common point.
 fn random_set(rng: &mut Rng, anchored: bool) -> Set {
     let mut s = Set::default();
-    let m = 1 + (rng.next() % 8) as usize;
-    let (us, xs) = (rng.unif(-1.0, 1.0), rng.unif(0.05, 2.0));
+    let m = 1 + (rng.next_u64() % 8) as usize;
+    let (us, xs) = (rng.uniform(-1.0, 1.0), rng.uniform(0.05, 2.0));
     for _ in 0..m {
-        let mut a = if rng.chance(0.2) { 0.0 } else { rng.unif(-2.0, 2.0) };
-        let mut b = if rng.chance(0.1) { 0.0 } else { rng.unif(-2.0, 2.0) };
-        let g = rng.unif(-1.0, 1.0);
+        let mut a = if rng.chance(0.2) { 0.0 } else { rng.uniform(-2.0, 2.0) };
+        let mut b = if rng.chance(0.1) { 0.0 } else { rng.uniform(-2.0, 2.0) };
+        let g = rng.uniform(-1.0, 1.0);
         if !s.a.is_empty() && rng.chance(0.25) {
             // Parallel to (or a duplicate of) an earlier strip.
-            let k = (rng.next() % s.a.len() as u64) as usize;
+            let k = (rng.next_u64() % s.a.len() as u64) as usize;
             if rng.chance(0.4) {
                 s.push([s.a[k], s.b[k], s.g[k], s.lo[k], s.hi[k]]);
                 continue;
             }
-            let f = if rng.chance(0.5) { 1.0 } else { rng.unif(-3.0, 3.0) };
+            let f = if rng.chance(0.5) { 1.0 } else { rng.uniform(-3.0, 3.0) };
             a = s.a[k] * f;
             b = s.b[k] * f;
         }
-        let v = if anchored { a * us + b * xs + g } else { rng.unif(-2.0, 2.0) };
-        let lo = if rng.chance(0.1) { f64::NEG_INFINITY } else { v - rng.unif(0.0, 2.0) };
-        let hi = if rng.chance(0.1) { f64::INFINITY } else { v + rng.unif(0.0, 2.0) };
+        let v = if anchored { a * us + b * xs + g } else { rng.uniform(-2.0, 2.0) };
+        let lo = if rng.chance(0.1) { f64::NEG_INFINITY } else { v - rng.uniform(0.0, 2.0) };
+        let hi = if rng.chance(0.1) { f64::INFINITY } else { v + rng.uniform(0.0, 2.0) };
         s.push([a, b, g, lo, hi]);
     }
     if rng.chance(0.7) {
-        s.push([0.0, 1.0, 0.0, f64::NEG_INFINITY, rng.unif(0.0, 3.0).max(if anchored { xs } else { 0.0 })]);
+        s.push([0.0, 1.0, 0.0, f64::NEG_INFINITY, rng.uniform(0.0, 3.0).max(if anchored { xs } else { 0.0 })]);
     }
     s
 }
@@ -198,7 +183,7 @@ fn vertices_inside_points_and_outside_points() {
         }
         let n = poly.vertices.len();
         for _ in 0..10 {
-            let w: Vec<f64> = (0..n).map(|_| rng.unif(0.0, 1.0)).collect();
+            let w: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 1.0)).collect();
             let tw: f64 = w.iter().sum();
             let (mut u, mut x) = (0.0, 0.0);
             for (k, v) in poly.vertices.iter().enumerate() {
@@ -302,7 +287,7 @@ fn max_x_equals_bisection_and_u_interval_equals_horizontal_cut() {
         // Horizontal cuts of the polygon.
         let n = poly.vertices.len();
         for _ in 0..5 {
-            let x = rng.unif(x_low, xm);
+            let x = rng.uniform(x_low, xm);
             let mut us = Vec::new();
             for k in 0..n {
                 let (p, q) = (poly.vertices[k], poly.vertices[(k + 1) % n]);

@@ -1,0 +1,15 @@
+//! Helpers shared by the integration tests of pathdyn-core. Each test file
+//! pulls this in with `mod support;` and uses only part of it.
+//!
+//! - [`dynamics`]: the xorshift64* RNG, random chains and states, built-in arms;
+//! - [`rng`]: SplitMix64, the generator of the paper, space and reachability tests;
+//! - [`alloc`]: a per-thread counting allocator (each test installs it with
+//!   `#[global_allocator]` itself, so that only those tests count);
+//! - [`cuts`]: brute-force u intervals of a constraint set and a bisection for
+//!   the largest x, independent of the solvers.
+#![allow(dead_code)]
+
+pub mod alloc;
+pub mod cuts;
+pub mod dynamics;
+pub mod rng;
