@@ -9,47 +9,14 @@ mod support;
 
 use pathdyn_core::solve::extremals::{solve, ExtremalSolution};
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
-use support::cuts::grid;
+use support::sets::{self, grid, max_excess};
 
 const M: f64 = 2.0;
 const FMAX: f64 = 3.0;
 const L: f64 = 1.5;
 
 fn point_mass(n: usize, vmax: Option<f64>) -> ConstraintSet {
-    let mut cs = ConstraintSet::new(grid(n, L));
-    cs.push_row(RowTag { joint: Some(0), limit: Limit::Torque }, |_| (M / 2.0, 0.0, 0.0, -FMAX, FMAX));
-    if let Some(v) = vmax {
-        cs.push_row(RowTag { joint: Some(0), limit: Limit::Velocity }, |_| (0.0, 1.0, 0.0, f64::NEG_INFINITY, v * v));
-    }
-    cs
-}
-
-/// Largest relative excess of any row at any grid point under the discrete
-/// reading (written here independently of the solver's own check).
-fn max_excess(cs: &ConstraintSet, x: &[f64]) -> f64 {
-    let n = cs.points();
-    let mut worst = 0.0f64;
-    for i in 0..n {
-        let j = if i + 1 < n { i } else { n - 2 };
-        let u = (x[j + 1] - x[j]) / (cs.s[j + 1] - cs.s[j]);
-        let r = cs.rows(i);
-        for k in 0..r.len() {
-            let terms = [r.alpha[k] * u, r.beta[k] * x[i], r.gamma[k]];
-            let v: f64 = terms.iter().sum();
-            let mut scale = terms.iter().fold(0.0f64, |a, t| a.max(t.abs()));
-            for b in [r.lo[k], r.hi[k]] {
-                if b.is_finite() {
-                    scale = scale.max(b.abs());
-                }
-            }
-            let e = (v - r.hi[k]).max(r.lo[k] - v).max(0.0);
-            if e > 0.0 {
-                worst = worst.max(e / scale.max(f64::MIN_POSITIVE));
-            }
-        }
-        assert!(x[i] >= 0.0, "x < 0 at {i}");
-    }
-    worst
+    sets::point_mass(L, M, FMAX, n, vmax)
 }
 
 fn run(n: usize, vmax: Option<f64>, v0: f64, v1: f64) -> (ConstraintSet, ExtremalSolution) {

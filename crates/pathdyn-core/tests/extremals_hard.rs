@@ -8,7 +8,7 @@ mod support;
 use pathdyn_core::solve::extremals::{solve, ExtremalSolution};
 use pathdyn_core::solve::{Profile, SwitchKind};
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag, Side};
-use support::cuts::{cut, grid, largest};
+use support::sets::{cut, grid, largest, max_excess};
 
 fn tag(j: usize, l: Limit) -> RowTag {
     RowTag { joint: Some(j), limit: l }
@@ -63,33 +63,6 @@ pub fn greedy(cs: &ConstraintSet, x0: f64, x1: f64, cap: f64) -> Vec<f64> {
 
 fn duration(s: &[f64], x: &[f64]) -> f64 {
     Profile { s: s.to_vec(), x: x.to_vec() }.duration()
-}
-
-/// Largest relative excess of any row under the discrete reading.
-fn max_excess(cs: &ConstraintSet, x: &[f64]) -> f64 {
-    let n = cs.points();
-    let mut worst = 0.0f64;
-    for i in 0..n {
-        let j = if i + 1 < n { i } else { n - 2 };
-        let u = (x[j + 1] - x[j]) / (cs.s[j + 1] - cs.s[j]);
-        let r = cs.rows(i);
-        for k in 0..r.len() {
-            let terms = [r.alpha[k] * u, r.beta[k] * x[i], r.gamma[k]];
-            let v: f64 = terms.iter().sum();
-            let mut scale = terms.iter().fold(0.0f64, |a, t| a.max(t.abs()));
-            for b in [r.lo[k], r.hi[k]] {
-                if b.is_finite() {
-                    scale = scale.max(b.abs());
-                }
-            }
-            let e = (v - r.hi[k]).max(r.lo[k] - v).max(0.0);
-            if e > 0.0 {
-                worst = worst.max(e / scale.max(f64::MIN_POSITIVE));
-            }
-        }
-        assert!(x[i] >= 0.0);
-    }
-    worst
 }
 
 /// Bang-bang: at every point some row is active, or the point or the next

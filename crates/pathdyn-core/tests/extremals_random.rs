@@ -9,7 +9,7 @@ mod support;
 use pathdyn_core::solve::extremals::solve;
 use pathdyn_core::solve::Profile;
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
-use support::cuts::{cut, largest};
+use support::sets::{cut, largest};
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);

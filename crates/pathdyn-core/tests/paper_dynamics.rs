@@ -6,31 +6,15 @@
 mod support;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
-use pathdyn_core::robot::builtin::{Link, VerticalArm};
+use pathdyn_core::robot::builtin::VerticalArm;
 use pathdyn_core::robot::paper::*;
+use support::paper::{arms_with, random_arm};
 use support::rng::SplitMix64 as Rng;
 
 const G: f64 = 9.81;
 
-fn random_arm(rng: &mut Rng, n: usize) -> VerticalArm {
-    let links = (0..n)
-        .map(|_| {
-            let length = rng.uniform(0.2, 1.0);
-            let inertia = if rng.uniform(0.0, 1.0) < 0.5 { None } else { Some(rng.uniform(0.01, 0.5)) };
-            Link { length, com: rng.uniform(0.1, 0.9) * length, mass: rng.uniform(0.5, 12.0), inertia }
-        })
-        .collect();
-    VerticalArm { base_inertia: rng.uniform(0.1, 2.0), links }
-}
-
 fn arms(rng: &mut Rng) -> Vec<VerticalArm> {
-    let mut v = vec![VerticalArm::default()];
-    for n in 1..=5 {
-        for _ in 0..3 {
-            v.push(random_arm(rng, n));
-        }
-    }
-    v
+    arms_with(rng, &[1, 2, 3, 4, 5], 3)
 }
 
 /// Central differences of eighth order (first derivative), step h.

@@ -7,27 +7,15 @@
 mod support;
 
 use nalgebra::{DVector, Matrix3, Vector3};
-use pathdyn_core::robot::builtin::{Link, VerticalArm};
+use pathdyn_core::robot::builtin::VerticalArm;
 use pathdyn_core::robot::paper::*;
+use support::paper::arms_with;
 use support::rng::SplitMix64 as Rng;
 
 const G: f64 = 9.81;
 
 fn arms(rng: &mut Rng) -> Vec<VerticalArm> {
-    let mut v = vec![VerticalArm::default()];
-    for n in [1, 2, 3, 5] {
-        for _ in 0..3 {
-            let links = (0..n)
-                .map(|_| {
-                    let length = rng.uniform(0.2, 1.0);
-                    let inertia = if rng.uniform(0.0, 1.0) < 0.5 { None } else { Some(rng.uniform(0.01, 0.5)) };
-                    Link { length, com: rng.uniform(0.1, 0.9) * length, mass: rng.uniform(0.5, 12.0), inertia }
-                })
-                .collect();
-            v.push(VerticalArm { base_inertia: rng.uniform(0.1, 2.0), links });
-        }
-    }
-    v
+    arms_with(rng, &[1, 2, 3, 5], 3)
 }
 
 fn v3(z: &DVector<f64>, at: usize) -> Vector3<f64> {

@@ -7,36 +7,19 @@
 mod support;
 
 use nalgebra::{DMatrix, DVector, Matrix6xX, Point3};
-use pathdyn_core::robot::builtin::{Link, VerticalArm};
+use pathdyn_core::robot::builtin::VerticalArm;
 use pathdyn_core::robot::dynamics::{coriolis_torques, crba, forward_dynamics, gravity_torques, rnea, Workspace};
 use pathdyn_core::robot::kinematics::{body_poses, tip_jacobian, tip_pose};
 use pathdyn_core::robot::paper::*;
+use support::paper::arms_with;
 use support::rng::SplitMix64 as Rng;
 
 /// Relative agreement asked of two exact formulations in f64.
 const REL: f64 = 1e-10;
 
-fn random_arm(rng: &mut Rng, n: usize) -> VerticalArm {
-    let links = (0..n)
-        .map(|_| {
-            let length = rng.uniform(0.2, 1.0);
-            let inertia = if rng.uniform(0.0, 1.0) < 0.5 { None } else { Some(rng.uniform(0.01, 0.5)) };
-            Link { length, com: rng.uniform(0.1, 0.9) * length, mass: rng.uniform(0.5, 12.0), inertia }
-        })
-        .collect();
-    VerticalArm { base_inertia: rng.uniform(0.1, 2.0), links }
-}
-
 /// The arms: the default one, then 5 random ones per link count.
 fn arms() -> Vec<VerticalArm> {
-    let mut rng = Rng(2024);
-    let mut v = vec![VerticalArm::default()];
-    for n in [1, 2, 3, 5] {
-        for _ in 0..5 {
-            v.push(random_arm(&mut rng, n));
-        }
-    }
-    v
+    arms_with(&mut Rng(2024), &[1, 2, 3, 5], 5)
 }
 
 /// Random states per arm (so several hundred states in all).

@@ -3,25 +3,14 @@
 //! speed limit (row in x alone, x <= v^2): closed-form bang-bang times, the
 //! convergence order of the discrete duration, exact rows, infeasible cases.
 
+mod support;
+
 use pathdyn_core::solve::reachability::{solve, ReachabilitySolution};
 use pathdyn_core::solve::Profile;
 use pathdyn_core::space::{ConstraintSet, Limit, RowTag, Side};
+use support::sets::{grid, point_mass};
 
 const INF: f64 = f64::INFINITY;
-
-fn grid(l: f64, n: usize) -> Vec<f64> {
-    (0..n).map(|i| l * i as f64 / (n - 1) as f64).collect()
-}
-
-/// Rows: 0 = force of "joint" 0, 1 = speed limit (if any).
-fn point_mass(l: f64, m: f64, f: f64, n: usize, vmax: Option<f64>) -> ConstraintSet {
-    let mut cs = ConstraintSet::new(grid(l, n));
-    cs.push_row(RowTag { joint: Some(0), limit: Limit::Torque }, |_| (m / 2.0, 0.0, 0.0, -f, f));
-    if let Some(v) = vmax {
-        cs.push_row(RowTag { joint: Some(0), limit: Limit::Velocity }, |_| (0.0, 1.0, 0.0, -INF, v * v));
-    }
-    cs
-}
 
 /// Closed form: accelerate at A = F/m from v0, cruise at vmax if reached,
 /// brake at A to v1 (requires |v1^2 - v0^2| <= 2 A L).
@@ -251,6 +240,6 @@ fn invalid_input_is_an_error_not_a_panic() {
     bad.s[3] = bad.s[2];
     assert_eq!(solve(&bad, 0.0, 0.0).unwrap_err().limit, "grid");
     // No limit at all: the motion is unbounded.
-    let free = ConstraintSet::new(grid(1.0, 5));
+    let free = ConstraintSet::new(grid(5, 1.0));
     assert_eq!(solve(&free, 0.0, 0.0).unwrap_err().limit, "unbounded");
 }

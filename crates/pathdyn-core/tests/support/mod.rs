@@ -5,11 +5,13 @@
 //! - [`rng`]: SplitMix64, the generator of the paper, space and reachability tests;
 //! - [`alloc`]: a per-thread counting allocator (each test installs it with
 //!   `#[global_allocator]` itself, so that only those tests count);
-//! - [`cuts`]: brute-force u intervals of a constraint set and a bisection for
-//!   the largest x, independent of the solvers.
+//! - [`sets`]: grid, point-mass set, brute-force u intervals, a bisection for
+//!   the largest x and a row-excess checker, independent of the solvers;
+//! - [`paper`]: random vertical arms of the paper tests.
 #![allow(dead_code)]
 
 pub mod alloc;
-pub mod cuts;
 pub mod dynamics;
+pub mod paper;
 pub mod rng;
+pub mod sets;
