@@ -8,7 +8,7 @@ mod support;
 use pathdyn_core::solve::extremals::{solve, ExtremalSolution};
 use pathdyn_core::solve::{Profile, SwitchKind};
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag, Side};
-use support::sets::{cut, grid, largest, max_excess};
+use support::sets::{greedy_from_mvc, grid, max_excess, mvc_by_bisection};
 
 fn tag(j: usize, l: Limit) -> RowTag {
     RowTag { joint: Some(j), limit: l }
@@ -18,47 +18,8 @@ fn tag(j: usize, l: Limit) -> RowTag {
 /// backward pass, then the forward pass that takes the largest reachable x
 /// below them; repeated to a fixed point.
 pub fn greedy(cs: &ConstraintSet, x0: f64, x1: f64, cap: f64) -> Vec<f64> {
-    let n = cs.points();
-    let nonempty = |i: usize, x: f64| {
-        let (l, h) = cut(cs, i, x);
-        l <= h
-    };
-    let mut ub: Vec<f64> = (0..n).map(|i| largest(|x| nonempty(i, x), cap).expect("MVC")).collect();
-    for _round in 0..5 {
-        let before = ub.clone();
-        ub[n - 1] = x1;
-        for i in (0..n - 1).rev() {
-            let d = cs.s[i + 1] - cs.s[i];
-            let y = ub[i + 1];
-            let ok = |x: f64| {
-                let (l, h) = cut(cs, i, x);
-                if l > h {
-                    return false;
-                }
-                if i + 2 == n {
-                    let u = (x1 - x) / d;
-                    let (l2, h2) = cut(cs, n - 1, x1);
-                    return u >= l.max(l2) && u <= h.min(h2);
-                }
-                // Some x_{i+1} in [0, y] reachable.
-                x + d * l <= y && x + d * h >= 0.0
-            };
-            ub[i] = largest(ok, ub[i]).expect("controllable");
-        }
-        let mut x = ub.clone();
-        x[0] = x0;
-        for i in 0..n - 2 {
-            let d = cs.s[i + 1] - cs.s[i];
-            let (_, h) = cut(cs, i, x[i]);
-            x[i + 1] = (x[i] + d * h).min(ub[i + 1]);
-        }
-        x[n - 1] = x1;
-        ub = x;
-        if ub == before {
-            break;
-        }
-    }
-    ub
+    let mvc = mvc_by_bisection(cs, cap).expect("MVC");
+    greedy_from_mvc(cs, x0, x1, mvc, false).unwrap_or_else(|| panic!("controllable"))
 }
 
 fn duration(s: &[f64], x: &[f64]) -> f64 {

@@ -9,7 +9,7 @@ mod support;
 use pathdyn_core::solve::extremals::solve;
 use pathdyn_core::solve::Profile;
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
-use support::sets::{cut, largest};
+use support::sets::{greedy_from_mvc, mvc_by_bisection};
 
 fn lcg(seed: &mut u64) -> f64 {
     *seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
@@ -52,56 +52,8 @@ fn random_set(seed: &mut u64) -> ConstraintSet {
 
 /// Greedy largest-feasible profile (see extremals_hard.rs for the same idea).
 fn greedy(cs: &ConstraintSet, x0: f64, x1: f64, cap: f64) -> Option<Vec<f64>> {
-    let n = cs.points();
-    let mvc: Vec<f64> = (0..n)
-        .map(|i| {
-            largest(
-                |x| {
-                    let (l, h) = cut(cs, i, x);
-                    l <= h
-                },
-                cap,
-            )
-        })
-        .collect::<Option<_>>()?;
-    let mut ub = mvc.clone();
-    for _round in 0..5 {
-        let before = ub.clone();
-        ub[n - 1] = x1;
-        for i in (0..n - 1).rev() {
-            let d = cs.s[i + 1] - cs.s[i];
-            let y = ub[i + 1];
-            let ok = |x: f64| {
-                let (l, h) = cut(cs, i, x);
-                if l > h {
-                    return false;
-                }
-                if i + 2 == n {
-                    let u = (x1 - x) / d;
-                    let (l2, h2) = cut(cs, n - 1, x1);
-                    return u >= l.max(l2) && u <= h.min(h2);
-                }
-                x + d * l <= y && x + d * h >= 0.0
-            };
-            ub[i] = largest(ok, ub[i])?;
-        }
-        let mut x = ub.clone();
-        if x0 > x[0] {
-            return None;
-        }
-        x[0] = x0;
-        for i in 0..n - 2 {
-            let d = cs.s[i + 1] - cs.s[i];
-            let (_, h) = cut(cs, i, x[i]);
-            x[i + 1] = (x[i] + d * h).min(ub[i + 1]);
-        }
-        x[n - 1] = x1;
-        ub = x;
-        if ub == before {
-            break;
-        }
-    }
-    Some(ub)
+    let mvc = mvc_by_bisection(cs, cap)?;
+    greedy_from_mvc(cs, x0, x1, mvc, true)
 }
 
 /// Whether the step i -> i+1 between levels satisfies the rows.

@@ -96,3 +96,74 @@ pub fn max_excess(cs: &ConstraintSet, x: &[f64]) -> f64 {
     }
     worst
 }
+
+/// The maximum velocity curve by bisection on the cuts: at every point the
+/// largest x in [0, cap] whose cut is non-empty (`None` if one has none).
+pub fn mvc_by_bisection(cs: &ConstraintSet, cap: f64) -> Option<Vec<f64>> {
+    (0..cs.points())
+        .map(|i| {
+            largest(
+                |x| {
+                    let (l, h) = cut(cs, i, x);
+                    l <= h
+                },
+                cap,
+            )
+        })
+        .collect()
+}
+
+/// The greedy "largest feasible x at every point" reference from the MVC
+/// `mvc`: controllable upper bounds by a backward pass, then the forward pass
+/// that takes the largest reachable x below them; repeated to a fixed point
+/// (at most 5 rounds). `None` if a point is not controllable or, when
+/// `reject_start_above` is set, if `x0` lies above the controllable bound at
+/// the start.
+pub fn greedy_from_mvc(
+    cs: &ConstraintSet,
+    x0: f64,
+    x1: f64,
+    mvc: Vec<f64>,
+    reject_start_above: bool,
+) -> Option<Vec<f64>> {
+    let n = cs.points();
+    let mut ub = mvc;
+    for _round in 0..5 {
+        let before = ub.clone();
+        ub[n - 1] = x1;
+        for i in (0..n - 1).rev() {
+            let d = cs.s[i + 1] - cs.s[i];
+            let y = ub[i + 1];
+            let ok = |x: f64| {
+                let (l, h) = cut(cs, i, x);
+                if l > h {
+                    return false;
+                }
+                if i + 2 == n {
+                    let u = (x1 - x) / d;
+                    let (l2, h2) = cut(cs, n - 1, x1);
+                    return u >= l.max(l2) && u <= h.min(h2);
+                }
+                // Some x_{i+1} in [0, y] reachable.
+                x + d * l <= y && x + d * h >= 0.0
+            };
+            ub[i] = largest(ok, ub[i])?;
+        }
+        let mut x = ub.clone();
+        if reject_start_above && x0 > x[0] {
+            return None;
+        }
+        x[0] = x0;
+        for i in 0..n - 2 {
+            let d = cs.s[i + 1] - cs.s[i];
+            let (_, h) = cut(cs, i, x[i]);
+            x[i + 1] = (x[i] + d * h).min(ub[i + 1]);
+        }
+        x[n - 1] = x1;
+        ub = x;
+        if ub == before {
+            break;
+        }
+    }
+    Some(ub)
+}
