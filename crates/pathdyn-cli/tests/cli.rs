@@ -8,7 +8,7 @@ mod support;
 
 use std::fs;
 use std::path::{Path, PathBuf};
-use support::{files_in, manifest, pathdyn, run, stderr};
+use support::{files_in, manifest, pathdyn, run, stderr, FEASIBLE_EXAMPLES};
 
 fn copy_dir(from: &Path, to: &Path) {
     fs::create_dir_all(to).unwrap();
@@ -127,16 +127,7 @@ fn every_example_is_written_and_validates() {
     let text = String::from_utf8(listing.stdout).unwrap();
     let names: Vec<&str> =
         text.lines().take_while(|l| !l.trim().is_empty()).map(|l| l.split_whitespace().next().unwrap()).collect();
-    let expected = [
-        "fig09-vertical-circle",
-        "fig10-horizontal-circle",
-        "fig11-extremals",
-        "fig12-spiral",
-        "fig13-six-spirals",
-        "fig14-constraint-z",
-        "ur5-joint-waypoints",
-        "infeasible",
-    ];
+    let expected: Vec<&str> = FEASIBLE_EXAMPLES.iter().copied().chain(["infeasible"]).collect();
     assert_eq!(names, expected);
     for name in names {
         let dir = tmp.path().join(name);

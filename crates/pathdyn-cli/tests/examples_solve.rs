@@ -10,7 +10,7 @@ mod support;
 use serde_json::Value;
 use std::fs;
 use std::path::Path;
-use support::{ok, run};
+use support::{ok, run, FEASIBLE_EXAMPLES};
 
 fn read(p: &Path) -> Value {
     serde_json::from_slice(&fs::read(p).unwrap()).unwrap()
@@ -31,20 +31,10 @@ fn set_method(problem: &Path, method: &str) {
     fs::write(problem, out).unwrap();
 }
 
-const FEASIBLE: [&str; 7] = [
-    "fig09-vertical-circle",
-    "fig10-horizontal-circle",
-    "fig11-extremals",
-    "fig12-spiral",
-    "fig13-six-spirals",
-    "fig14-constraint-z",
-    "ur5-joint-waypoints",
-];
-
 #[test]
 fn every_feasible_example_solves_and_its_result_passes_the_checks() {
     let tmp = tempfile::tempdir().unwrap();
-    for name in FEASIBLE {
+    for name in FEASIBLE_EXAMPLES {
         let dir = tmp.path().join(name);
         ok(&run(&["examples", name, "--out", dir.to_str().unwrap()]), name);
         let problem = dir.join("problem.toml");

@@ -40,3 +40,15 @@ pub fn files_in(dir: &Path) -> Vec<String> {
     v.sort();
     v
 }
+
+/// The built-in examples that solve, in the order `pathdyn examples` lists
+/// them (the listing ends with the one infeasible example).
+pub const FEASIBLE_EXAMPLES: [&str; 7] = [
+    "fig09-vertical-circle",
+    "fig10-horizontal-circle",
+    "fig11-extremals",
+    "fig12-spiral",
+    "fig13-six-spirals",
+    "fig14-constraint-z",
+    "ur5-joint-waypoints",
+];
