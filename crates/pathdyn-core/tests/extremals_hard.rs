@@ -3,141 +3,27 @@
 //! reference (largest feasible x at every point, by bisection on brute-force
 //! cuts: no code shared with the solver).
 
+mod support;
+
 use pathdyn_core::solve::extremals::{solve, ExtremalSolution};
 use pathdyn_core::solve::{Profile, SwitchKind};
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag, Side};
-
-fn grid(n: usize, len: f64) -> Vec<f64> {
-    (0..n).map(|i| len * i as f64 / (n - 1) as f64).collect()
-}
+use support::sets::{greedy_from_mvc, grid, max_excess, mvc_by_bisection};
 
 fn tag(j: usize, l: Limit) -> RowTag {
     RowTag { joint: Some(j), limit: l }
-}
-
-/// The u interval at point i and x, row by row (empty: lo > hi).
-fn cut(cs: &ConstraintSet, i: usize, x: f64) -> (f64, f64) {
-    let r = cs.rows(i);
-    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    for k in 0..r.len() {
-        let t = r.beta[k] * x + r.gamma[k];
-        if r.alpha[k] == 0.0 {
-            if t < r.lo[k] || t > r.hi[k] {
-                return (1.0, -1.0);
-            }
-            continue;
-        }
-        let (a, b) = ((r.lo[k] - t) / r.alpha[k], (r.hi[k] - t) / r.alpha[k]);
-        lo = lo.max(a.min(b));
-        hi = hi.min(a.max(b));
-    }
-    (lo, hi)
-}
-
-/// Largest x in [0, cap] with `ok(x)`, given that the ok set is an interval:
-/// a scan finds one ok point, bisection its upper end.
-fn largest(ok: impl Fn(f64) -> bool, cap: f64) -> Option<f64> {
-    if ok(cap) {
-        return Some(cap);
-    }
-    let samples = 4000;
-    let mut good = None;
-    for j in (0..samples).rev() {
-        let x = cap * j as f64 / samples as f64;
-        if ok(x) {
-            good = Some(x);
-            break;
-        }
-    }
-    let mut a = good?;
-    let mut b = (a + cap / samples as f64).min(cap);
-    for _ in 0..200 {
-        let m = 0.5 * (a + b);
-        if ok(m) {
-            a = m
-        } else {
-            b = m
-        }
-    }
-    Some(a)
 }
 
 /// The greedy reference: MVC by bisection, controllable upper bounds by a
 /// backward pass, then the forward pass that takes the largest reachable x
 /// below them; repeated to a fixed point.
 pub fn greedy(cs: &ConstraintSet, x0: f64, x1: f64, cap: f64) -> Vec<f64> {
-    let n = cs.points();
-    let nonempty = |i: usize, x: f64| {
-        let (l, h) = cut(cs, i, x);
-        l <= h
-    };
-    let mut ub: Vec<f64> = (0..n).map(|i| largest(|x| nonempty(i, x), cap).expect("MVC")).collect();
-    for _round in 0..5 {
-        let before = ub.clone();
-        ub[n - 1] = x1;
-        for i in (0..n - 1).rev() {
-            let d = cs.s[i + 1] - cs.s[i];
-            let y = ub[i + 1];
-            let ok = |x: f64| {
-                let (l, h) = cut(cs, i, x);
-                if l > h {
-                    return false;
-                }
-                if i + 2 == n {
-                    let u = (x1 - x) / d;
-                    let (l2, h2) = cut(cs, n - 1, x1);
-                    return u >= l.max(l2) && u <= h.min(h2);
-                }
-                // Some x_{i+1} in [0, y] reachable.
-                x + d * l <= y && x + d * h >= 0.0
-            };
-            ub[i] = largest(ok, ub[i]).expect("controllable");
-        }
-        let mut x = ub.clone();
-        x[0] = x0;
-        for i in 0..n - 2 {
-            let d = cs.s[i + 1] - cs.s[i];
-            let (_, h) = cut(cs, i, x[i]);
-            x[i + 1] = (x[i] + d * h).min(ub[i + 1]);
-        }
-        x[n - 1] = x1;
-        ub = x;
-        if ub == before {
-            break;
-        }
-    }
-    ub
+    let mvc = mvc_by_bisection(cs, cap).expect("MVC");
+    greedy_from_mvc(cs, x0, x1, mvc, false).unwrap_or_else(|| panic!("controllable"))
 }
 
 fn duration(s: &[f64], x: &[f64]) -> f64 {
     Profile { s: s.to_vec(), x: x.to_vec() }.duration()
-}
-
-/// Largest relative excess of any row under the discrete reading.
-fn max_excess(cs: &ConstraintSet, x: &[f64]) -> f64 {
-    let n = cs.points();
-    let mut worst = 0.0f64;
-    for i in 0..n {
-        let j = if i + 1 < n { i } else { n - 2 };
-        let u = (x[j + 1] - x[j]) / (cs.s[j + 1] - cs.s[j]);
-        let r = cs.rows(i);
-        for k in 0..r.len() {
-            let terms = [r.alpha[k] * u, r.beta[k] * x[i], r.gamma[k]];
-            let v: f64 = terms.iter().sum();
-            let mut scale = terms.iter().fold(0.0f64, |a, t| a.max(t.abs()));
-            for b in [r.lo[k], r.hi[k]] {
-                if b.is_finite() {
-                    scale = scale.max(b.abs());
-                }
-            }
-            let e = (v - r.hi[k]).max(r.lo[k] - v).max(0.0);
-            if e > 0.0 {
-                worst = worst.max(e / scale.max(f64::MIN_POSITIVE));
-            }
-        }
-        assert!(x[i] >= 0.0);
-    }
-    worst
 }
 
 /// Bang-bang: at every point some row is active, or the point or the next

@@ -1,0 +1,17 @@
+//! Helpers shared by the integration tests of pathdyn-core. Each test file
+//! pulls this in with `mod support;` and uses only part of it.
+//!
+//! - [`dynamics`]: the xorshift64* RNG, random chains and states, built-in arms;
+//! - [`rng`]: SplitMix64, the generator of the paper, space and reachability tests;
+//! - [`alloc`]: a per-thread counting allocator (each test installs it with
+//!   `#[global_allocator]` itself, so that only those tests count);
+//! - [`sets`]: grid, point-mass set, brute-force u intervals, a bisection for
+//!   the largest x and a row-excess checker, independent of the solvers;
+//! - [`paper`]: random vertical arms of the paper tests.
+#![allow(dead_code)]
+
+pub mod alloc;
+pub mod dynamics;
+pub mod paper;
+pub mod rng;
+pub mod sets;
