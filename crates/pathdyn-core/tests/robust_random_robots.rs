@@ -271,14 +271,13 @@ fn strategy() -> impl Strategy<Value = (u64, usize, bool)> {
     (any::<u64>(), 2usize..=7, any::<bool>())
 }
 
-/// Everything the issue asks for, except that three known defects of the
-/// extremal solver are counted and printed instead of failing (the strict
-/// test below fails on them): it sometimes reports `Infeasible` ("even the
-/// largest acceleration cannot keep the motion going") where reachability
-/// finds a motion that passes the check, and when both are infeasible it
-/// sometimes names the `x_min` row and no joint; rarely (1 in 1000 here) its
-/// profile is slower than reachability's by more than 0.2 % (0.47 % at
-/// worst), both passing the check.
+/// Everything the issue asks for, except that one known defect of the
+/// extremal solver is counted and printed instead of failing (the strict
+/// test below fails on it): rarely (1 case in these 1000) its profile is
+/// slower than reachability's by more than 0.2 % (0.47 %), both passing the
+/// check. Two defects found by this test are fixed and must stay fixed:
+/// extremals reporting `Infeasible` where reachability finds a motion (128
+/// of 1000 before the fix), and infeasibility naming no joint (28).
 #[test]
 fn random_robots_paths_and_limits_solve_consistently_or_fail_properly() {
     let mut runner = TestRunner::new(config(1000));
@@ -295,14 +294,16 @@ fn random_robots_paths_and_limits_solve_consistently_or_fail_properly() {
     }
     // Both outcomes occur, so both branches are exercised.
     assert!(w.2 >= 300 && w.3 >= 20, "{} solved, {} infeasible", w.2, w.3);
+    // The fixed defects stay fixed; the known slower case does not multiply.
+    assert_eq!((k.0, k.1), (0, 0), "extremals: false infeasible / no joint named");
+    assert!(k.2 <= 1, "extremals slower than reachability by > 0.2 % in {} cases", k.2);
 }
 
-/// The same property with no exception: fails on the extremals defects
-/// above (first counterexample: seed 7024077147304608284, 2 joints, random
-/// chain: extremals infeasible at s = 0.9066, torque_min of joint 0, while
-/// reachability finds 3.7888 s that passes the check).
+/// The same property with no exception: fails on the known extremals defect
+/// above (seed 870707596494459065, 7-joint arm: extremals 8.2808 s against
+/// reachability's 8.2420 s, both feasible).
 #[test]
-#[ignore = "open bug in solve::extremals: false infeasibility on random problems (reachability solves them); see the report of issue 7"]
+#[ignore = "open defect in solve::extremals: one random problem in 1000 gets a profile 0.47 % slower than the optimum (issue 5)"]
 fn random_robots_strict_both_solvers_agree_on_feasibility() {
     let mut runner = TestRunner::new(config(1000));
     if let Err(e) = runner.run(&strategy(), |(seed, n, vertical)| one_case(seed, n, vertical, true)) {
