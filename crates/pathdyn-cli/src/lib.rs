@@ -55,7 +55,6 @@ mod tests {
         assert_eq!(exit_status(&e), 3);
         let msg = e.to_string();
         assert!(msg.contains("s = 0.25") && msg.contains("torque_max limit of joint 1"), "{msg}");
-        assert_eq!(exit_status(&pipeline::not_yet("solve")), 1);
-        assert_eq!(pipeline::not_yet("solve").to_string(), "not yet implemented: solve");
+        assert_eq!(exit_status(&anyhow::anyhow!("cannot write the result")), 1);
     }
 }

@@ -1,10 +1,9 @@
-//! Every call into the core library happens here, one function per command.
-//!
-//! The core's algorithms (URDF loading, IK, projection, polygons, solvers)
-//! are being written in parallel. Where a stage does not exist yet, its
-//! function returns the error `not yet implemented: <stage>` (see
-//! [`not_yet`]); nothing here fakes a result. Wire each stage where its
-//! `not_yet` call stands.
+//! Every call into the core library happens here, one function per command:
+//! the checked problem becomes the core's plain inputs, the stages run in
+//! order (timed by the core's `pipeline::Timings`), and their outputs become
+//! the result structs of `output.rs`. Failures are mapped to the exit status
+//! of the problem format: a problem error (2), the path cannot be followed
+//! (3, [`InfeasibleError`]).
 
 use crate::cli::PlotKind;
 use crate::output::render_atomic;
@@ -45,12 +44,6 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::Path;
 use std::path::PathBuf;
-use std::time::Instant;
-
-/// A stage of the core that is not there yet.
-pub fn not_yet(stage: &str) -> anyhow::Error {
-    anyhow::anyhow!("not yet implemented: {stage}")
-}
 
 /// The path cannot be followed within the limits (exit status 3).
 #[derive(Debug)]
@@ -76,34 +69,6 @@ impl fmt::Display for InfeasibleError {
 }
 
 impl std::error::Error for InfeasibleError {}
-
-/// Wall time per stage, for `timings_ms`.
-pub struct Stopwatch {
-    start: Instant,
-    last: Instant,
-    /// Stage name and milliseconds.
-    pub stages: Vec<(String, f64)>,
-}
-
-impl Stopwatch {
-    /// Start now.
-    pub fn start() -> Self {
-        let now = Instant::now();
-        Self { start: now, last: now, stages: Vec::new() }
-    }
-
-    /// Close the stage `name` (time since the previous stage ended).
-    pub fn lap(&mut self, name: &str) {
-        let now = Instant::now();
-        self.stages.push((name.to_string(), (now - self.last).as_secs_f64() * 1e3));
-        self.last = now;
-    }
-
-    /// Milliseconds since start.
-    pub fn total_ms(&self) -> f64 {
-        self.start.elapsed().as_secs_f64() * 1e3
-    }
-}
 
 /// The robot as a chain, and the problem's limits per joint.
 pub fn robot(problem: &Problem) -> Result<(Chain, ResolvedLimits)> {
