@@ -7,11 +7,13 @@
 //!   `#[global_allocator]` itself, so that only those tests count);
 //! - [`sets`]: grid, point-mass set, brute-force u intervals, a bisection for
 //!   the largest x and a row-excess checker, independent of the solvers;
-//! - [`paper`]: random vertical arms of the paper tests.
+//! - [`paper`]: random vertical arms of the paper tests;
+//! - [`robots`]: random chains, arms and waypoint paths of the robustness tests.
 #![allow(dead_code)]
 
 pub mod alloc;
 pub mod dynamics;
 pub mod paper;
 pub mod rng;
+pub mod robots;
 pub mod sets;
