@@ -14,6 +14,7 @@
 //! | [`torques`] | driving torques with their limits; constraint torques | Fig. 12 right, Fig. 14 |
 //! | [`path3d`] | the path in 3D with the robot at a few poses | Fig. 10 top left, Fig. 12 left |
 
+use plotters::coord::ranged3d::Cartesian3d;
 use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -153,6 +154,40 @@ where
         .y_desc(y_desc)
         .label_style(("sans-serif", 16))
         .axis_desc_style(("sans-serif", 18))
+        .draw()
+        .map_err(&e)?;
+    Ok(chart)
+}
+
+/// A 3D chart with the house style, seen from `yaw` and `pitch` (radians).
+#[allow(clippy::too_many_arguments)]
+fn chart3d<'a, DB: DrawingBackend>(
+    root: &'a DrawingArea<DB, Shift>,
+    file: &Path,
+    title: &str,
+    x: std::ops::Range<f64>,
+    y: std::ops::Range<f64>,
+    z: std::ops::Range<f64>,
+    yaw: f64,
+    pitch: f64,
+) -> Result<ChartContext<'a, DB, Cartesian3d<RangedCoordf64, RangedCoordf64, RangedCoordf64>>, PlotError>
+where
+    DB::ErrorType: 'static,
+{
+    let e = draw_err(file);
+    let mut chart =
+        ChartBuilder::on(root).caption(title, ("sans-serif", 26)).margin(20).build_cartesian_3d(x, y, z).map_err(&e)?;
+    chart.with_projection(|mut pb| {
+        pb.yaw = yaw;
+        pb.pitch = pitch;
+        pb.scale = 0.85;
+        pb.into_matrix()
+    });
+    chart
+        .configure_axes()
+        .label_style(("sans-serif", 14))
+        .light_grid_style(BLACK.mix(0.08))
+        .max_light_lines(3)
         .draw()
         .map_err(&e)?;
     Ok(chart)
@@ -303,24 +338,7 @@ pub fn space3d(file: &Path, title: &str, polys: &[PolygonView], units: &Units) -
     let rings: Vec<Vec<(f64, f64)>> = polys.iter().map(|p| resample_ring(&p.vertices, RAYS)).collect();
     render!(file, SIZE, |root: DrawingArea<_, Shift>| -> Result<(), PlotError> {
         let e = draw_err(file);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(20)
-            .build_cartesian_3d(s0..s1, 0.0..xhi.max(f64::MIN_POSITIVE), ulo..uhi)
-            .map_err(&e)?;
-        chart.with_projection(|mut pb| {
-            pb.yaw = 0.6;
-            pb.pitch = 0.35;
-            pb.scale = 0.85;
-            pb.into_matrix()
-        });
-        chart
-            .configure_axes()
-            .label_style(("sans-serif", 14))
-            .light_grid_style(BLACK.mix(0.08))
-            .max_light_lines(3)
-            .draw()
-            .map_err(&e)?;
+        let mut chart = chart3d(&root, file, title, s0..s1, 0.0..xhi.max(f64::MIN_POSITIVE), ulo..uhi, 0.6, 0.35)?;
         // Quads, far ones first (painter's algorithm along the view ray).
         let mut quads = Vec::new();
         for w in 0..rings.len() - 1 {
@@ -574,24 +592,8 @@ pub fn path3d(file: &Path, title: &str, path: &[[f64; 3]], poses: &[Vec<[f64; 3]
     let (cx, cy, cz) = (mid(xr), mid(yr), mid(zr));
     render!(file, SIZE, |root: DrawingArea<_, Shift>| -> Result<(), PlotError> {
         let e = draw_err(file);
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 26))
-            .margin(20)
-            .build_cartesian_3d(cx - half..cx + half, cz - half..cz + half, cy - half..cy + half)
-            .map_err(&e)?;
-        chart.with_projection(|mut pb| {
-            pb.yaw = 0.8;
-            pb.pitch = 0.3;
-            pb.scale = 0.85;
-            pb.into_matrix()
-        });
-        chart
-            .configure_axes()
-            .label_style(("sans-serif", 14))
-            .light_grid_style(BLACK.mix(0.08))
-            .max_light_lines(3)
-            .draw()
-            .map_err(&e)?;
+        let mut chart =
+            chart3d(&root, file, title, cx - half..cx + half, cz - half..cz + half, cy - half..cy + half, 0.8, 0.3)?;
         // plotters' 3D axes are (x, y up, z): map world (x, y, z) to (x, z, y).
         let map = |p: &[f64; 3]| (p[0], p[2], p[1]);
         chart
