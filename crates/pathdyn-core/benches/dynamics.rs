@@ -3,10 +3,14 @@
 //! Panda-like chain (7), built from published DH parameters with plausible
 //! masses and inertias.
 //!
+//! The whole-grid projection (1000 points) one point at a time and with
+//! several points per pass (`robot::batch`).
+//!
 //! `cargo bench -p pathdyn-core --bench dynamics -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use nalgebra::{DMatrix, Isometry3, Matrix3, Translation3, UnitQuaternion, Vector3};
+use pathdyn_core::robot::batch::{kernel_name, path_coefficients_grid};
 use pathdyn_core::robot::builtin::VerticalArm;
 use pathdyn_core::robot::dynamics::*;
 use pathdyn_core::robot::{Chain, Inertia, Joint, JointKind, JointLimits, DEFAULT_GRAVITY};
@@ -131,6 +135,33 @@ fn bench(c: &mut Criterion) {
                     &mut cc,
                 )
             })
+        });
+        // The whole grid: 1000 points one at a time, and several per pass.
+        const POINTS: usize = 1000;
+        let grid = |k: f64| -> Vec<f64> {
+            (0..POINTS * n).map(|i| k * ((i % n) as f64 + 1.0 + i as f64 * 1e-3).sin()).collect()
+        };
+        let (gq, gdq, gddq) = (grid(1.2), grid(-0.8), grid(2.0));
+        let (mut ga, mut gb, mut gc) = (vec![0.0; POINTS * n], vec![0.0; POINTS * n], vec![0.0; POINTS * n]);
+        group.bench_function("path_coefficients_1000_points", |bch| {
+            bch.iter(|| {
+                for p in 0..POINTS {
+                    let r = p * n..(p + 1) * n;
+                    path_coefficients(
+                        chain,
+                        &mut ws,
+                        &gq[r.clone()],
+                        &gdq[r.clone()],
+                        &gddq[r.clone()],
+                        &mut ga[r.clone()],
+                        &mut gb[r.clone()],
+                        &mut gc[r],
+                    );
+                }
+            })
+        });
+        group.bench_function(format!("path_coefficients_grid_1000_points_{}", kernel_name()), |bch| {
+            bch.iter(|| path_coefficients_grid(chain, black_box(&gq), &gdq, &gddq, &mut ga, &mut gb, &mut gc))
         });
         group.bench_function("gravity_torques", |bch| {
             bch.iter(|| gravity_torques(chain, &mut ws, black_box(&q), &mut tau))

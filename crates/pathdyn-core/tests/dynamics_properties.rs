@@ -272,3 +272,51 @@ fn workspace_follows_chain_changes() {
     let (q3, qd3, qdd3) = random_state(&mut rng, &c3);
     assert_eq!(id(&c3, &mut ws, &q3, &qd3, &qdd3), id(&c3, &mut Workspace::new(&c3), &q3, &qd3, &qdd3));
 }
+
+/// The grid sweep (several points per pass, its own sine and cosine) equals
+/// the one-point projection at every point, for grids of 1 to 9 points (full
+/// and short batches) and for angles beyond the lane sine's own range.
+#[test]
+fn grid_projection_equals_the_one_point_projection() {
+    use pathdyn_core::robot::batch::path_coefficients_grid;
+    let mut rng = Rng::new(61);
+    for (name, chain) in chains() {
+        let n = chain.dof();
+        let mut ws = Workspace::new(&chain);
+        for points in 1..=9 {
+            let (mut q, mut dq, mut ddq) = (Vec::new(), Vec::new(), Vec::new());
+            for p in 0..points {
+                let (mut qp, dqp, ddqp) = random_state(&mut rng, &chain);
+                if p == 5 {
+                    // Out of the lane sine's range: that batch falls back to libm.
+                    qp[0] += 2e5;
+                }
+                q.extend(qp);
+                dq.extend(dqp);
+                ddq.extend(ddqp);
+            }
+            let len = points * n;
+            let (mut a, mut b, mut c) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+            path_coefficients_grid(&chain, &q, &dq, &ddq, &mut a, &mut b, &mut c);
+            let (mut a1, mut b1, mut c1) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+            for p in 0..points {
+                let r = p * n..(p + 1) * n;
+                path_coefficients(
+                    &chain,
+                    &mut ws,
+                    &q[r.clone()],
+                    &dq[r.clone()],
+                    &ddq[r.clone()],
+                    &mut a1,
+                    &mut b1,
+                    &mut c1,
+                );
+                let s = 1.0 + max_abs(&a1) + max_abs(&b1) + max_abs(&c1);
+                for (what, grid, one) in [("a", &a, &a1), ("b", &b, &b1), ("c", &c, &c1)] {
+                    let d = max_diff(&grid[r.clone()], one);
+                    assert!(d < 1e-13 * s, "{name}, {points} points, point {p}: {what} differs by {d:e}");
+                }
+            }
+        }
+    }
+}

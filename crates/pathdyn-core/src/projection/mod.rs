@@ -9,14 +9,15 @@
 //!
 //! (eq. 11; the seed writes `A (sd^2)' + B sd^2 + C` with `A = a / 2` since
 //! `sdd = (sd^2)'/2`). The three come from one fused inverse-dynamics sweep
-//! per grid point ([`crate::robot::dynamics::path_coefficients`]).
+//! per grid point ([`crate::robot::dynamics::path_coefficients`]), several
+//! grid points per pass ([`crate::robot::batch`]).
 //!
 //! [`constraint`] adds the forces of a holonomic tip constraint (eq. 12).
 
 pub mod constraint;
 
 use crate::path::JointSamples;
-use crate::robot::dynamics::{path_coefficients, Workspace};
+use crate::robot::batch::path_coefficients_grid;
 use crate::robot::Chain;
 use crate::JointSeries;
 
@@ -58,26 +59,21 @@ impl Coefficients {
     }
 }
 
-/// a, b, c at every grid point of a joint path. One workspace for the whole
-/// sweep: no heap allocation per point.
+/// a, b, c at every grid point of a joint path, several points per pass of
+/// the recursion ([`path_coefficients_grid`]); no heap allocation per point.
 pub fn coefficients(chain: &Chain, joints: JointSamples) -> Coefficients {
     let n = chain.dof();
     let points = joints.s.len();
-    let mut ws = Workspace::new(chain);
-    let mut a = JointSeries::zeros(points, n);
-    let mut b = JointSeries::zeros(points, n);
-    let mut c = JointSeries::zeros(points, n);
-    for i in 0..points {
-        path_coefficients(
-            chain,
-            &mut ws,
-            joints.q.row(i),
-            joints.dq.row(i),
-            joints.ddq.row(i),
-            a.row_mut(i),
-            b.row_mut(i),
-            c.row_mut(i),
-        );
-    }
-    Coefficients { joints, a, b, c }
+    let (mut a, mut b, mut c) = (vec![0.0; points * n], vec![0.0; points * n], vec![0.0; points * n]);
+    path_coefficients_grid(
+        chain,
+        joints.q.as_flat(),
+        joints.dq.as_flat(),
+        joints.ddq.as_flat(),
+        &mut a,
+        &mut b,
+        &mut c,
+    );
+    let js = |v| JointSeries::from_flat(n, v);
+    Coefficients { joints, a: js(a), b: js(b), c: js(c) }
 }

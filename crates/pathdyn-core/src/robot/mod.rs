@@ -17,12 +17,16 @@
 //! - [`spatial`]: 6D motion / force algebra (Featherstone ch. 2),
 //! - [`kinematics`]: poses, tip Jacobian and its derivative,
 //! - [`dynamics`]: RNEA, CRBA, gravity, Coriolis, forward dynamics,
+//! - [`batch`]: the path projection over a whole grid, several points per
+//!   pass ([`lanes`]: the lane arithmetic it runs on),
 //! - [`paper`]: the seed's own formulation (eqs. 1-9, 24-28, 38-39) for the
 //!   vertical arm, kept apart from RNEA as an independent check.
 
+pub mod batch;
 pub mod builtin;
 pub mod dynamics;
 pub mod kinematics;
+pub mod lanes;
 pub mod paper;
 pub mod reactions;
 pub mod spatial;
