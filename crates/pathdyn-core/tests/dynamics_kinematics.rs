@@ -114,3 +114,26 @@ fn vertical_arm_tip_positions() {
     let p = tip_pose(&chain, &[std::f64::consts::FRAC_PI_2, t, 0.0]).translation.vector;
     assert!((p - Vector3::new(0.0, t.sin(), t.cos())).norm() < 1e-14, "{p}");
 }
+
+/// The kinematics with prepared joint models give bit for bit what the
+/// plain functions give.
+#[test]
+fn prepared_joint_models_change_nothing() {
+    let mut rng = Rng::new(44);
+    for (name, chain) in test_chains(&mut Rng::new(45), 2) {
+        let model = KinematicModel::new(&chain);
+        for _ in 0..10 {
+            let (q, qd, _) = random_state(&mut rng, &chain);
+            assert_eq!(tip_pose(&chain, &q), tip_pose_with(&chain, &model, &q), "{name}");
+            let (mut j1, mut j2) = (Matrix6xX::zeros(0), Matrix6xX::zeros(0));
+            tip_jacobian(&chain, &q, &mut j1);
+            tip_jacobian_with(&chain, &model, &q, &mut j2);
+            assert_eq!(j1, j2, "{name}");
+            assert_eq!(
+                tip_jacobian_dot_qd(&chain, &q, &qd),
+                tip_jacobian_dot_qd_with(&chain, &model, &q, &qd),
+                "{name}"
+            );
+        }
+    }
+}

@@ -26,10 +26,11 @@
 
 use crate::path::{CartesianSamples, JointSamples};
 use crate::robot::builtin::VerticalArm;
-use crate::robot::kinematics::{tip_jacobian, tip_jacobian_dot_qd, tip_pose};
+use crate::robot::dynamics::{cholesky_in_place, cholesky_solve_in_place};
+use crate::robot::kinematics::{tip_jacobian_dot_qd_with, tip_jacobian_with, tip_pose, tip_pose_with, KinematicModel};
 use crate::robot::Chain;
 use crate::JointSeries;
-use nalgebra::{DMatrix, DVector, Matrix2, Matrix6xX, UnitQuaternion, Vector2, Vector3};
+use nalgebra::{DMatrix, DVector, Dyn, Matrix2, Matrix6xX, UnitQuaternion, Vector2, Vector3, LU};
 
 /// Tolerances of the inverse kinematics, each with its reason.
 pub mod tol {
@@ -148,8 +149,16 @@ struct Solver<'a> {
     chain: &'a Chain,
     task: &'a Task,
     n: usize,
+    /// The chain's joints, prepared once for the many kinematics calls.
+    model: KinematicModel,
     jac6: Matrix6xX<f64>,
     jt: DMatrix<f64>,
+    /// Scratch of the iteration (sized once: no allocation per point).
+    jtj: DMatrix<f64>,
+    grad: DVector<f64>,
+    e: DVector<f64>,
+    e_trial: DVector<f64>,
+    trial: Vec<f64>,
     /// Orientation to keep (world from tip), for the orientation task.
     rot_target: UnitQuaternion<f64>,
     /// Joint-sum value to keep.
@@ -183,8 +192,14 @@ impl<'a> Solver<'a> {
             chain,
             task,
             n,
+            model: KinematicModel::new(chain),
             jac6: Matrix6xX::zeros(n),
             jt: DMatrix::zeros(n, n),
+            jtj: DMatrix::zeros(n, n),
+            grad: DVector::zeros(n),
+            e: DVector::zeros(n),
+            e_trial: DVector::zeros(n),
+            trial: vec![0.0; n],
             rot_target: pose.rotation,
             sum_target,
         })
@@ -192,8 +207,8 @@ impl<'a> Solver<'a> {
 
     /// Residual (target - current) and task Jacobian at q.
     fn residual_and_jacobian(&mut self, q: &[f64], r: &Vector3<f64>, e: &mut DVector<f64>) {
-        let pose = tip_pose(self.chain, q);
-        tip_jacobian(self.chain, q, &mut self.jac6);
+        let pose = tip_pose_with(self.chain, &self.model, q);
+        tip_jacobian_with(self.chain, &self.model, q, &mut self.jac6);
         let p = pose.translation.vector;
         for k in 0..3 {
             e[k] = r[k] - p[k];
@@ -235,9 +250,9 @@ impl<'a> Solver<'a> {
     fn solve_point(&mut self, q: &mut [f64], r: &Vector3<f64>) -> f64 {
         const MAX_ITER: usize = 200;
         let n = self.n;
-        let mut e = DVector::zeros(n);
-        let mut trial = q.to_vec();
-        let mut e_trial = DVector::zeros(n);
+        let mut e = std::mem::take(&mut self.e);
+        let mut e_trial = std::mem::take(&mut self.e_trial);
+        let mut trial = std::mem::take(&mut self.trial);
         self.residual_and_jacobian(q, r, &mut e);
         let mut err = e.norm();
         let mut mu = 1e-6;
@@ -245,20 +260,19 @@ impl<'a> Solver<'a> {
             if err < tol::RESIDUAL {
                 break;
             }
-            let jt = self.jt.clone();
-            let jtj = jt.transpose() * &jt;
-            let scale = (0..n).map(|k| jtj[(k, k)]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
-            let mut a = jtj;
+            // (JᵀJ + mu scale 1) dq = Jᵀ e, in the preallocated buffers.
+            self.jt.tr_mul_to(&self.jt, &mut self.jtj);
+            self.jt.tr_mul_to(&e, &mut self.grad);
+            let scale = (0..n).map(|k| self.jtj[(k, k)]).fold(0.0, f64::max).max(f64::MIN_POSITIVE);
             for k in 0..n {
-                a[(k, k)] += mu * scale;
+                self.jtj[(k, k)] += mu * scale;
             }
-            let g = jt.transpose() * &e;
-            let Some(dq) = a.cholesky().map(|c| c.solve(&g)) else {
+            if !cholesky_solve(&mut self.jtj, self.grad.as_mut_slice()) {
                 mu *= 10.0;
                 continue;
-            };
+            }
             for k in 0..n {
-                trial[k] = q[k] + dq[k];
+                trial[k] = q[k] + self.grad[k];
             }
             self.residual_and_jacobian(&trial, r, &mut e_trial);
             let err_trial = e_trial.norm();
@@ -276,31 +290,48 @@ impl<'a> Solver<'a> {
                 }
             }
         }
+        self.e = e;
+        self.e_trial = e_trial;
+        self.trial = trial;
         err
     }
 
-    /// Singular-value ratio of the task Jacobian at the last evaluated point.
-    fn conditioning(&self) -> f64 {
-        let sv = self.jt.clone().singular_values();
-        let max = sv.max();
-        if max > 0.0 {
-            sv.min() / max
-        } else {
-            0.0
+    /// The singular-value ratio `sigma_min / sigma_max` of the task Jacobian
+    /// at the last evaluated point if it may be below
+    /// [`tol::SINGULAR_RATIO`], `None` when it certainly is not.
+    ///
+    /// The SVD is needed only near a singularity: `sigma_min / sigma_max >=
+    /// |det J| / |J|_F^n` (all other singular values are at most `sigma_max
+    /// <= |J|_F`), and `det J` comes with the LU the derivatives need anyway.
+    /// The factor 2 covers the rounding of `det J`.
+    fn near_singular(&self, lu: &LU<f64, Dyn, Dyn>) -> Option<f64> {
+        if ratio_lower_bound(&self.jt, lu) >= 2.0 * tol::SINGULAR_RATIO {
+            return None;
         }
+        Some(singular_value_ratio(&self.jt))
     }
 
-    /// q' and q'' at a solved point.
-    fn derivatives(&mut self, q: &[f64], dr: &[f64], ddr: &[f64], dq: &mut [f64], ddq: &mut [f64]) -> bool {
-        let n = self.n;
-        let mut rhs = DVector::zeros(n);
+    /// q' and q'' at a solved point, from the LU of its task Jacobian.
+    #[allow(clippy::too_many_arguments)]
+    fn derivatives(
+        &mut self,
+        lu: &LU<f64, Dyn, Dyn>,
+        q: &[f64],
+        dr: &[f64],
+        ddr: &[f64],
+        dq: &mut [f64],
+        ddq: &mut [f64],
+    ) -> bool {
+        let rhs = &mut self.grad;
+        rhs.fill(0.0);
         for k in 0..3 {
             rhs[k] = dr[k];
         }
-        let lu = self.jt.clone().lu();
-        let Some(d1) = lu.solve(&rhs) else { return false };
-        dq.copy_from_slice(d1.as_slice());
-        let bias = tip_jacobian_dot_qd(self.chain, q, dq);
+        if !lu.solve_mut(rhs) {
+            return false;
+        }
+        dq.copy_from_slice(rhs.as_slice());
+        let bias = tip_jacobian_dot_qd_with(self.chain, &self.model, q, dq);
         for k in 0..3 {
             rhs[k] = ddr[k] - bias[k];
         }
@@ -313,10 +344,40 @@ impl<'a> Solver<'a> {
                 }
             }
         }
-        let Some(d2) = lu.solve(&rhs) else { return false };
-        ddq.copy_from_slice(d2.as_slice());
+        if !lu.solve_mut(rhs) {
+            return false;
+        }
+        ddq.copy_from_slice(rhs.as_slice());
         true
     }
+}
+
+/// `|det J| / |J|_F^n`, a lower bound of `sigma_min / sigma_max` of the
+/// square `J` (`lu` its LU).
+fn ratio_lower_bound(j: &DMatrix<f64>, lu: &LU<f64, Dyn, Dyn>) -> f64 {
+    lu.determinant().abs() / j.norm().powi(j.nrows() as i32)
+}
+
+/// `sigma_min / sigma_max` of `j` by SVD (0 for the zero matrix).
+fn singular_value_ratio(j: &DMatrix<f64>) -> f64 {
+    let sv = j.clone().singular_values();
+    let max = sv.max();
+    if max > 0.0 {
+        sv.min() / max
+    } else {
+        0.0
+    }
+}
+
+/// Solves the symmetric positive definite `m x = b` in place (`m` is
+/// overwritten by its factor, `b` by `x`); false if `m` is not positive
+/// definite.
+fn cholesky_solve(m: &mut DMatrix<f64>, b: &mut [f64]) -> bool {
+    if !cholesky_in_place(m) {
+        return false;
+    }
+    cholesky_solve_in_place(m, b);
+    true
 }
 
 fn check_limits(chain: &Chain, s: f64, q: &[f64]) -> Result<(), IkError> {
@@ -376,15 +437,15 @@ pub fn solve_path(
                 reason: format!("the closest configuration found leaves {err:.3e} m"),
             });
         }
-        let cond = solver.conditioning();
-        if cond < tol::SINGULAR_RATIO {
+        let lu = solver.jt.clone().lu();
+        if let Some(cond) = solver.near_singular(&lu).filter(|&c| c < tol::SINGULAR_RATIO) {
             return Err(IkError::Singular {
                 s: s[i],
                 what: format!("task Jacobian singular-value ratio {cond:.2e}, e.g. a stretched or folded arm"),
             });
         }
         check_limits(chain, s[i], &q)?;
-        if !solver.derivatives(&q, path.dr.row(i), path.ddr.row(i), &mut dq, &mut ddq) {
+        if !solver.derivatives(&lu, &q, path.dr.row(i), path.ddr.row(i), &mut dq, &mut ddq) {
             return Err(IkError::Singular { s: s[i], what: "the task Jacobian cannot be inverted".into() });
         }
         out.q.row_mut(i).copy_from_slice(&q);
@@ -542,4 +603,42 @@ pub fn vertical_arm_closed_form(
         out.ddq.row_mut(i).copy_from_slice(&[ddq0, dd[0], dd[1]]);
     }
     Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The bound that lets the path solver skip the SVD never exceeds the
+    /// true singular-value ratio, from well-conditioned to rank-deficient
+    /// matrices (random orthogonal factors times chosen singular values).
+    #[test]
+    fn ratio_bound_is_below_the_singular_value_ratio() {
+        let mut state = 0x2545_f491_4f6c_dd1du64;
+        let mut unif = move || {
+            state ^= state << 13;
+            state ^= state >> 7;
+            state ^= state << 17;
+            (state >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0
+        };
+        let mut skipped = 0;
+        for trial in 0..3000 {
+            let n = 3 + trial % 5;
+            let rand = |u: &mut dyn FnMut() -> f64| DMatrix::from_fn(n, n, |_, _| u());
+            let u = rand(&mut unif).qr().q();
+            let v = rand(&mut unif).qr().q();
+            let smallest = 10f64.powf(-14.0 * (unif() + 1.0) / 2.0);
+            let sv = DVector::from_fn(n, |k, _| if k == 0 { smallest } else { 0.1 + (unif() + 1.0) * 2.0 });
+            let j = &u * DMatrix::from_diagonal(&sv) * v.transpose();
+            let lu = j.clone().lu();
+            let (bound, ratio) = (ratio_lower_bound(&j, &lu), singular_value_ratio(&j));
+            assert!(bound <= ratio * (1.0 + 1e-9) + 1e-300, "n = {n}: bound {bound:e} above ratio {ratio:e}");
+            if bound >= 2.0 * tol::SINGULAR_RATIO {
+                skipped += 1;
+                assert!(ratio >= tol::SINGULAR_RATIO);
+            }
+        }
+        // The bound is useful: it decides most well-conditioned cases alone.
+        assert!(skipped > 1000, "the bound decided only {skipped} of 3000");
+    }
 }

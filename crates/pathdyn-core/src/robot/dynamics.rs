@@ -381,7 +381,7 @@ pub fn forward_dynamics(chain: &Chain, ws: &mut Workspace, q: &[f64], qd: &[f64]
 
 /// Overwrites the lower triangle of the symmetric `m` with its Cholesky
 /// factor `L` (`m = L Lᵀ`); false if a pivot is not positive.
-fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
+pub(crate) fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
     let n = m.nrows();
     for j in 0..n {
         let mut d = m[(j, j)];
@@ -406,7 +406,7 @@ fn cholesky_in_place(m: &mut DMatrix<f64>) -> bool {
 }
 
 /// Solves `L Lᵀ x = b` in place, `L` in the lower triangle of `l`.
-fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
+pub(crate) fn cholesky_solve_in_place(l: &DMatrix<f64>, b: &mut [f64]) {
     let n = l.nrows();
     for i in 0..n {
         let mut s = b[i];

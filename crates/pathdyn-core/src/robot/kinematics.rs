@@ -271,12 +271,51 @@ pub fn body_poses(chain: &Chain, q: &[f64], out: &mut [Isometry3<f64>]) {
     }
 }
 
+/// The joint models of a chain, prepared once: what the kinematics below
+/// would otherwise rebuild from each joint's quaternion at every call (a
+/// solver that evaluates them many times keeps one of these).
+#[derive(Clone, Debug, PartialEq)]
+pub struct KinematicModel {
+    joints: Vec<JointModel>,
+}
+
+impl KinematicModel {
+    /// The prepared joints of `chain`.
+    pub fn new(chain: &Chain) -> Self {
+        Self { joints: chain.joints.iter().map(JointModel::new).collect() }
+    }
+
+    /// Whether this was prepared for a chain with `chain`'s joint count
+    /// (the functions below panic otherwise).
+    fn check(&self, chain: &Chain) {
+        assert_eq!(self.joints.len(), chain.dof(), "KinematicModel made for another chain");
+    }
+}
+
+/// Joint models on demand: from a prepared [`KinematicModel`], or built from
+/// the chain's joints on the fly (no allocation).
+#[derive(Clone, Copy)]
+enum Models<'a> {
+    Prepared(&'a [JointModel]),
+    OnTheFly(&'a Chain),
+}
+
+impl Models<'_> {
+    #[inline(always)]
+    fn get(&self, i: usize) -> JointModel {
+        match self {
+            Models::Prepared(m) => m[i],
+            Models::OnTheFly(c) => JointModel::new(&c.joints[i]),
+        }
+    }
+}
+
 /// World placement of the last body (identity for an empty chain), by
 /// rotation matrices.
-fn last_body(chain: &Chain, q: &[f64]) -> SpatialTransform {
+fn last_body(chain: &Chain, models: Models, q: &[f64]) -> SpatialTransform {
     let mut x = SpatialTransform::identity();
-    for (i, j) in chain.joints.iter().enumerate() {
-        x = x.compose(&JointModel::new(j).placement(q[i]));
+    for i in 0..chain.dof() {
+        x = x.compose(&models.get(i).placement(q[i]));
     }
     x
 }
@@ -285,8 +324,18 @@ fn last_body(chain: &Chain, q: &[f64]) -> SpatialTransform {
 ///
 /// Panics if `q` is shorter than `chain.dof()`.
 pub fn tip_pose(chain: &Chain, q: &[f64]) -> Isometry3<f64> {
+    tip_pose_impl(chain, Models::OnTheFly(chain), q)
+}
+
+/// As [`tip_pose`], with the joints prepared in `model` (made for `chain`).
+pub fn tip_pose_with(chain: &Chain, model: &KinematicModel, q: &[f64]) -> Isometry3<f64> {
+    model.check(chain);
+    tip_pose_impl(chain, Models::Prepared(&model.joints), q)
+}
+
+fn tip_pose_impl(chain: &Chain, models: Models, q: &[f64]) -> Isometry3<f64> {
     check_len(chain, q, "q");
-    let x = last_body(chain, q).compose(&SpatialTransform::from_isometry(&chain.tip));
+    let x = last_body(chain, models, q).compose(&SpatialTransform::from_isometry(&chain.tip));
     x.to_isometry()
 }
 
@@ -296,6 +345,16 @@ pub fn tip_pose(chain: &Chain, q: &[f64]) -> Isometry3<f64> {
 /// `j` is resized if it does not have `n` columns. Panics if `q` is shorter
 /// than `chain.dof()`.
 pub fn tip_jacobian(chain: &Chain, q: &[f64], j: &mut Matrix6xX<f64>) {
+    tip_jacobian_impl(chain, Models::OnTheFly(chain), q, j)
+}
+
+/// As [`tip_jacobian`], with the joints prepared in `model` (made for `chain`).
+pub fn tip_jacobian_with(chain: &Chain, model: &KinematicModel, q: &[f64], j: &mut Matrix6xX<f64>) {
+    model.check(chain);
+    tip_jacobian_impl(chain, Models::Prepared(&model.joints), q, j)
+}
+
+fn tip_jacobian_impl(chain: &Chain, models: Models, q: &[f64], j: &mut Matrix6xX<f64>) {
     check_len(chain, q, "q");
     let n = chain.dof();
     if j.ncols() != n {
@@ -303,8 +362,8 @@ pub fn tip_jacobian(chain: &Chain, q: &[f64], j: &mut Matrix6xX<f64>) {
     }
     // First pass: world axes z_i (rows 3-5) and origins o_i (rows 0-2).
     let mut x = SpatialTransform::identity();
-    for (i, jt) in chain.joints.iter().enumerate() {
-        let jm = JointModel::new(jt);
+    for i in 0..n {
+        let jm = models.get(i);
         x = x.compose(&jm.placement(q[i]));
         let z = x.rot * jm.axis;
         j.fixed_view_mut::<3, 1>(0, i).copy_from(&x.trans);
@@ -416,14 +475,25 @@ pub fn tip_jacobian_dot(chain: &Chain, q: &[f64], qd: &[f64], jd: &mut Matrix6xX
 ///
 /// Panics if `q` or `qd` is shorter than `chain.dof()`.
 pub fn tip_jacobian_dot_qd(chain: &Chain, q: &[f64], qd: &[f64]) -> Vector6<f64> {
+    tip_jacobian_dot_qd_impl(chain, Models::OnTheFly(chain), q, qd)
+}
+
+/// As [`tip_jacobian_dot_qd`], with the joints prepared in `model` (made for
+/// `chain`).
+pub fn tip_jacobian_dot_qd_with(chain: &Chain, model: &KinematicModel, q: &[f64], qd: &[f64]) -> Vector6<f64> {
+    model.check(chain);
+    tip_jacobian_dot_qd_impl(chain, Models::Prepared(&model.joints), q, qd)
+}
+
+fn tip_jacobian_dot_qd_impl(chain: &Chain, models: Models, q: &[f64], qd: &[f64]) -> Vector6<f64> {
     check_len(chain, q, "q");
     check_len(chain, qd, "qd");
     let mut x = SpatialTransform::identity();
     let mut w = Vector3::zeros();
     let mut alpha = Vector3::zeros();
     let mut acc = Vector3::zeros();
-    for (i, jt) in chain.joints.iter().enumerate() {
-        let jm = JointModel::new(jt);
+    for i in 0..chain.dof() {
+        let jm = models.get(i);
         let o_prev = x.trans;
         x = x.compose(&jm.placement(q[i]));
         let z = x.rot * jm.axis;
