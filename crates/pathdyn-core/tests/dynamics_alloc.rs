@@ -47,3 +47,23 @@ fn recursions_do_not_allocate() {
     std::hint::black_box(vec![1.0; 10]);
     assert!(allocs() > before);
 }
+
+/// The grid projection allocates its scratch once per call: as many
+/// allocations for 1000 points as for 5, and nothing that grows with N.
+#[test]
+fn grid_projection_allocates_per_call_not_per_point() {
+    use pathdyn_core::robot::batch::path_coefficients_grid;
+    let mut rng = Rng::new(42);
+    let chain = random_chain(&mut rng, 7, 0.3);
+    let n = chain.dof();
+    let count = |points: usize| {
+        let v: Vec<f64> = (0..points * n).map(|k| (k as f64 * 0.37).sin()).collect();
+        let (mut a, mut b, mut c) = (vec![0.0; v.len()], vec![0.0; v.len()], vec![0.0; v.len()]);
+        let before = allocs();
+        path_coefficients_grid(&chain, &v, &v, &v, &mut a, &mut b, &mut c);
+        allocs() - before
+    };
+    let (few, many) = (count(5), count(1000));
+    assert_eq!(few, many, "allocations grow with the number of points");
+    assert!(many <= 8, "{many} allocations for one call");
+}
