@@ -315,7 +315,9 @@ fn sweep_impl(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: 
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2")]
-fn sweep_avx2(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: [&mut [f64]; 3]) {
+// `unsafe fn` (not a safe target-feature fn) for the workspace's
+// rust-version 1.85. Safety: call it only where the CPU has AVX2.
+unsafe fn sweep_avx2(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: [&mut [f64]; 3]) {
     sweep_impl(chain, joints, input, output)
 }
 
