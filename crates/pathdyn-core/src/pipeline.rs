@@ -15,7 +15,7 @@ use crate::robot::kinematics::tip_jacobian;
 use crate::robot::Chain;
 use crate::solve::extremals::Extremal;
 use crate::solve::{Infeasible, Profile, SwitchPoint};
-use crate::space::rows::{acceleration_rows, tool_speed_row, torque_rows, velocity_rows, Friction, RowError};
+use crate::space::rows::{Friction, RowError, RowPlan};
 use crate::space::{ConstraintSet, Side};
 use nalgebra::{DVector, Matrix6xX, Vector3};
 use std::time::Instant;
@@ -140,7 +140,10 @@ pub struct LimitSpec {
 /// chords keep it under 1.6 % of the viscous torque at the top speed.
 pub const VISCOUS_CHORDS: usize = 16;
 
-/// The constraint rows of all limits on the grid of the coefficients.
+/// The constraint rows of all limits on the grid of the coefficients, in
+/// this order: torque, velocity, acceleration, tool speed. All kinds are
+/// checked first, then every point's rows are written in one pass
+/// ([`RowPlan`]).
 pub fn constraint_set(
     chain: &Chain,
     coeffs: &Coefficients,
@@ -148,28 +151,36 @@ pub fn constraint_set(
     limits: &LimitSpec,
 ) -> Result<ConstraintSet, RowError> {
     let n = coeffs.dof();
-    let mut cs = ConstraintSet::new(coeffs.s().to_vec());
     let j = &coeffs.joints;
+    let zeros = vec![0.0; n];
+    let neg = |v: &[f64]| -> Vec<f64> { v.iter().map(|v| -v).collect() };
+    let vmin = limits.velocity.as_deref().map(neg);
+    let amin = limits.acceleration.as_deref().map(neg);
+    let mut plan = RowPlan::new(coeffs.points());
+    let friction;
     if let Some((lo, hi)) = &limits.torque {
-        let zeros = vec![0.0; n];
         let coulomb = limits.coulomb.as_deref().unwrap_or(&zeros);
         let viscous = limits.viscous.as_deref().unwrap_or(&zeros);
         let with_friction = limits.coulomb.is_some() || limits.viscous.is_some();
         // The viscous approximation is fitted on [0, X] with X the largest
-        // sd^2 the speed limits allow anywhere (or a generous 100 where none).
-        let x_range = limits
-            .velocity
-            .as_ref()
-            .map(|v| {
-                (0..coeffs.points())
-                    .map(|i| (0..n).map(|k| (v[k] / j.dq.row(i)[k].abs()).powi(2)).fold(f64::INFINITY, f64::min))
-                    .fold(0.0, f64::max)
-            })
-            .filter(|x| x.is_finite() && *x > 0.0)
-            .unwrap_or(100.0);
-        let friction = Friction { coulomb, viscous, chords: VISCOUS_CHORDS, x_range };
-        torque_rows(
-            &mut cs,
+        // sd^2 the speed limits allow anywhere (or a generous 100 where none);
+        // only rows with viscous friction use it.
+        let x_range = if viscous.iter().any(|&d| d > 0.0) {
+            limits
+                .velocity
+                .as_ref()
+                .map(|v| {
+                    (0..coeffs.points())
+                        .map(|i| (0..n).map(|k| (v[k] / j.dq.row(i)[k].abs()).powi(2)).fold(f64::INFINITY, f64::min))
+                        .fold(0.0, f64::max)
+                })
+                .filter(|x| x.is_finite() && *x > 0.0)
+                .unwrap_or(100.0)
+        } else {
+            100.0
+        };
+        friction = Friction { coulomb, viscous, chords: VISCOUS_CHORDS, x_range };
+        plan.torque(
             &coeffs.a,
             &coeffs.b,
             &coeffs.c,
@@ -179,18 +190,17 @@ pub fn constraint_set(
             with_friction.then_some(&friction),
         )?;
     }
-    if let Some(v) = &limits.velocity {
-        let vmin: Vec<f64> = v.iter().map(|v| -v).collect();
-        velocity_rows(&mut cs, &j.dq, &vmin, v)?;
+    if let (Some(v), Some(vmin)) = (&limits.velocity, &vmin) {
+        plan.velocity(&j.dq, vmin, v)?;
     }
-    if let Some(acc) = &limits.acceleration {
-        let amin: Vec<f64> = acc.iter().map(|v| -v).collect();
-        acceleration_rows(&mut cs, &j.dq, &j.ddq, &amin, acc)?;
+    if let (Some(acc), Some(amin)) = (&limits.acceleration, &amin) {
+        plan.acceleration(&j.dq, &j.ddq, amin, acc)?;
     }
+    let norms: Vec<f64>;
     if let Some(v) = limits.tool_speed {
         // |r'(s)|: 1 on a Cartesian path by arc length (from the samples, so
         // that any parameterisation works); |J_v q'| on a joint path.
-        let norms: Vec<f64> = match cartesian {
+        norms = match cartesian {
             Some(cart) => cart.dr.rows().map(|d| Vector3::from_row_slice(d).norm()).collect(),
             None => {
                 let mut jac = Matrix6xX::zeros(n);
@@ -202,9 +212,9 @@ pub fn constraint_set(
                     .collect()
             }
         };
-        tool_speed_row(&mut cs, &norms, v)?;
+        plan.tool_speed(&norms, v)?;
     }
-    Ok(cs)
+    plan.build(coeffs.s().to_vec())
 }
 
 /// Which time-optimal solver.

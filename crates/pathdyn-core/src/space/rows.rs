@@ -1,7 +1,8 @@
 //! Builders of constraint rows (eqs. 13-14 and the usual extra limits) from
 //! the projected dynamics `tau = a sdd + b sd^2 + c` and the path's `q'`,
-//! `q''`. Each builder appends its rows to every grid point at once (one
-//! rebuild of the flat arrays per call, not one per row).
+//! `q''`. Each builder appends its rows to every grid point at once (the
+//! flat arrays grow in place, once per call, not once per row); a
+//! [`RowPlan`] writes several kinds in one pass.
 
 use super::constraints::{ConstraintSet, Limit, RowTag};
 use crate::JointSeries;
@@ -48,28 +49,433 @@ pub enum RowError {
 }
 
 /// Append `tags.len()` rows to every point; `fill(i, out)` writes the rows of
-/// point i as `[alpha, beta, gamma, lo, hi]`.
+/// point i as `[alpha, beta, gamma, lo, hi]`. The flat arrays grow in place
+/// (the old rows move up within them), so a set built by several calls
+/// touches no fresh buffer beyond its final size.
 pub fn append_rows(cs: &mut ConstraintSet, tags: Vec<RowTag>, mut fill: impl FnMut(usize, &mut [[f64; 5]])) {
-    let n = cs.points();
-    let m = cs.m();
     let k = tags.len();
-    let m1 = m + k;
     let mut scratch = vec![[0.0; 5]; k];
-    let mut new: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(n * m1));
-    for i in 0..n {
+    grow_and_fill(cs, k, |i, mut out| {
         fill(i, &mut scratch);
-        for (c, old) in [&cs.alpha, &cs.beta, &cs.gamma, &cs.lo, &cs.hi].into_iter().enumerate() {
-            new[c].extend_from_slice(&old[i * m..(i + 1) * m]);
-            new[c].extend(scratch.iter().map(|r| r[c]));
+        for (r, v) in scratch.iter().enumerate() {
+            out.set(r, *v);
+        }
+    });
+    cs.tags.extend(tags);
+}
+
+/// The new rows of one grid point, one slice per array of a
+/// [`ConstraintSet`] (all of the same length).
+struct RowsOut<'a> {
+    alpha: &'a mut [f64],
+    beta: &'a mut [f64],
+    gamma: &'a mut [f64],
+    lo: &'a mut [f64],
+    hi: &'a mut [f64],
+}
+
+impl RowsOut<'_> {
+    /// Row r := `[alpha, beta, gamma, lo, hi]`.
+    #[inline(always)]
+    fn set(&mut self, r: usize, v: [f64; 5]) {
+        self.alpha[r] = v[0];
+        self.beta[r] = v[1];
+        self.gamma[r] = v[2];
+        self.lo[r] = v[3];
+        self.hi[r] = v[4];
+    }
+
+    /// The rows `range` of these.
+    #[inline(always)]
+    fn sub(&mut self, range: std::ops::Range<usize>) -> RowsOut<'_> {
+        RowsOut {
+            alpha: &mut self.alpha[range.clone()],
+            beta: &mut self.beta[range.clone()],
+            gamma: &mut self.gamma[range.clone()],
+            lo: &mut self.lo[range.clone()],
+            hi: &mut self.hi[range],
         }
     }
-    let [a, b, g, lo, hi] = new;
-    cs.alpha = a;
-    cs.beta = b;
-    cs.gamma = g;
-    cs.lo = lo;
-    cs.hi = hi;
-    cs.tags.extend(tags);
+}
+
+/// Make room for `k` more rows per point (tags are the caller's) and call
+/// `fill(i, out)` once per point, in order, with the `k` new rows of point i.
+/// An empty set gets its arrays at their exact final size; a non-empty one
+/// grows them in place, moving each point's old rows up from the last point
+/// down (the destination never overlaps a row not yet moved).
+fn grow_and_fill(cs: &mut ConstraintSet, k: usize, mut fill: impl FnMut(usize, RowsOut<'_>)) {
+    let n = cs.points();
+    let m = cs.m();
+    let m1 = m + k;
+    for v in [&mut cs.alpha, &mut cs.beta, &mut cs.gamma, &mut cs.lo, &mut cs.hi] {
+        if m == 0 {
+            *v = vec![0.0; n * m1];
+        } else {
+            v.resize(n * m1, 0.0);
+            for i in (1..n).rev() {
+                v.copy_within(i * m..(i + 1) * m, i * m1);
+            }
+        }
+    }
+    if m1 == 0 {
+        return;
+    }
+    let it = cs
+        .alpha
+        .chunks_exact_mut(m1)
+        .zip(cs.beta.chunks_exact_mut(m1))
+        .zip(cs.gamma.chunks_exact_mut(m1))
+        .zip(cs.lo.chunks_exact_mut(m1))
+        .zip(cs.hi.chunks_exact_mut(m1));
+    for (i, ((((a, b), g), lo), hi)) in it.enumerate() {
+        fill(
+            i,
+            RowsOut { alpha: &mut a[m..], beta: &mut b[m..], gamma: &mut g[m..], lo: &mut lo[m..], hi: &mut hi[m..] },
+        );
+    }
+}
+
+/// Several kinds of rows (torque, velocity, ...) written into a
+/// [`ConstraintSet`] in one pass: each kind is checked when it is added,
+/// then [`RowPlan::build`] (or [`RowPlan::append_to`]) fills every point's
+/// rows of all kinds at once, in the order the kinds were added. The rows
+/// are exactly those of the one-kind functions ([`torque_rows`],
+/// [`velocity_rows`], ...) called in the same order; those functions are
+/// this plan with one kind.
+pub struct RowPlan<'a> {
+    points: usize,
+    kinds: Vec<Kind<'a>>,
+    tags: Vec<RowTag>,
+}
+
+/// One kind of rows of a [`RowPlan`], checked, with what its fill needs.
+enum Kind<'a> {
+    Torque(TorqueKind<'a>),
+    Velocity { dq: &'a JointSeries, vmin: &'a [f64], vmax: &'a [f64] },
+    Acceleration { dq: &'a JointSeries, ddq: &'a JointSeries, amin: &'a [f64], amax: &'a [f64] },
+    ToolSpeed { dr_norm: &'a [f64], v: f64 },
+    User { alpha: &'a [f64], beta: &'a [f64], gamma: &'a [f64], lo: &'a [f64], hi: &'a [f64] },
+}
+
+/// Torque rows, checked: see [`torque_rows`].
+struct TorqueKind<'a> {
+    a: &'a JointSeries,
+    b: &'a JointSeries,
+    c: &'a JointSeries,
+    tau_min: &'a [f64],
+    tau_max: &'a [f64],
+    dq: Option<&'a JointSeries>,
+    /// Coulomb and viscous coefficients per joint (zeros without friction).
+    fs: Vec<f64>,
+    fd: Vec<f64>,
+    /// Chords K of the viscous approximation.
+    kc: usize,
+    /// First row of each joint within the kind's rows.
+    first: Vec<usize>,
+    /// (slope, intercept) of the K chords of sqrt, then the constant sqrt(X).
+    chords: Vec<(f64, f64)>,
+    /// (slope, intercept) of the tangent of sqrt at X/4.
+    tangent: (f64, f64),
+    /// No friction at all: one plain row per joint.
+    plain: bool,
+}
+
+impl Kind<'_> {
+    /// Write the kind's rows of point i.
+    #[inline]
+    fn fill(&self, i: usize, out: &mut RowsOut<'_>) {
+        match self {
+            Kind::Torque(t) => t.fill(i, out),
+            Kind::Velocity { dq, vmin, vmax } => {
+                for (j, &d) in dq.row(i).iter().enumerate() {
+                    let v = if d >= 0.0 { vmax[j] } else { -vmin[j] };
+                    out.set(j, [0.0, d * d, 0.0, f64::NEG_INFINITY, v * v]);
+                }
+            }
+            Kind::Acceleration { dq, ddq, amin, amax } => {
+                for (j, (&d, &dd)) in dq.row(i).iter().zip(ddq.row(i)).enumerate() {
+                    out.set(j, [0.5 * d, dd, 0.0, amin[j], amax[j]]);
+                }
+            }
+            Kind::ToolSpeed { dr_norm, v } => {
+                out.set(0, [0.0, dr_norm[i] * dr_norm[i], 0.0, f64::NEG_INFINITY, v * v]);
+            }
+            Kind::User { alpha, beta, gamma, lo, hi } => {
+                out.set(0, [alpha[i], beta[i], gamma[i], lo[i], hi[i]]);
+            }
+        }
+    }
+}
+
+impl TorqueKind<'_> {
+    #[inline]
+    fn fill(&self, i: usize, out: &mut RowsOut<'_>) {
+        let (ai, bi, ci) = (self.a.row(i), self.b.row(i), self.c.row(i));
+        if self.plain {
+            for j in 0..ai.len() {
+                out.set(j, [0.5 * ai[j], bi[j], ci[j], self.tau_min[j], self.tau_max[j]]);
+            }
+            return;
+        }
+        let (fs, fd, kc) = (&self.fs, &self.fd, self.kc);
+        let (tau_min, tau_max) = (self.tau_min, self.tau_max);
+        for j in 0..ai.len() {
+            let qd = self.dq.map_or(0.0, |d| d.row(i)[j]);
+            let rest = qd.abs() <= DQ_REST;
+            let (g, lo, hi) = if rest {
+                (ci[j], tau_min[j] - fs[j], tau_max[j] + fs[j])
+            } else {
+                (ci[j] + fs[j] * qd.signum(), tau_min[j], tau_max[j])
+            };
+            let (al, be) = (0.5 * ai[j], bi[j]);
+            let f = self.first[j];
+            if fd[j] <= 0.0 {
+                out.set(f, [al, be, g, lo, hi]);
+                continue;
+            }
+            let mut rows = out.sub(f..f + 2 * (kc + 1));
+            for r in 0..2 * (kc + 1) {
+                rows.set(r, INACTIVE);
+            }
+            let w = if rest { 0.0 } else { fd[j] * qd };
+            // Rows 0..=K: the upper side's set, K+1..: the lower side's.
+            let (up, low) = (0, kc + 1);
+            if w == 0.0 {
+                rows.set(up, [al, be, g, f64::NEG_INFINITY, hi]);
+                rows.set(low, [al, be, g, lo, f64::INFINITY]);
+                continue;
+            }
+            let (chord_side, tangent_side, chord_is_upper) = if w > 0.0 { (low, up, false) } else { (up, low, true) };
+            for (r, &(sl, ic)) in self.chords.iter().enumerate() {
+                let mut v = [al, be + w * sl, g + w * ic, f64::NEG_INFINITY, f64::INFINITY];
+                if chord_is_upper {
+                    v[4] = hi;
+                } else {
+                    v[3] = lo;
+                }
+                rows.set(chord_side + r, v);
+            }
+            let mut t = [al, be + w * self.tangent.0, g + w * self.tangent.1, f64::NEG_INFINITY, f64::INFINITY];
+            if chord_is_upper {
+                t[3] = lo;
+            } else {
+                t[4] = hi;
+            }
+            rows.set(tangent_side, t);
+        }
+    }
+}
+
+impl<'a> RowPlan<'a> {
+    /// An empty plan for a grid of `points` points.
+    pub fn new(points: usize) -> Self {
+        Self { points, kinds: Vec::new(), tags: Vec::new() }
+    }
+
+    /// Number of grid points.
+    pub fn points(&self) -> usize {
+        self.points
+    }
+
+    /// The tags of the rows planned so far, in order.
+    pub fn tags(&self) -> &[RowTag] {
+        &self.tags
+    }
+
+    fn add(&mut self, kind: Kind<'a>, tags: impl IntoIterator<Item = RowTag>) {
+        self.kinds.push(kind);
+        self.tags.extend(tags);
+    }
+
+    /// Plan the rows of [`torque_rows`] (same arguments, same checks).
+    #[allow(clippy::too_many_arguments)]
+    pub fn torque(
+        &mut self,
+        a: &'a JointSeries,
+        b: &'a JointSeries,
+        c: &'a JointSeries,
+        tau_min: &'a [f64],
+        tau_max: &'a [f64],
+        dq: Option<&'a JointSeries>,
+        friction: Option<&Friction<'_>>,
+    ) -> Result<&mut Self, RowError> {
+        let (np, n) = (self.points, a.dof());
+        check_series("a", a, np, n)?;
+        check_series("b", b, np, n)?;
+        check_series("c", c, np, n)?;
+        check_len("tau_min", tau_min, n)?;
+        check_len("tau_max", tau_max, n)?;
+        for j in 0..n {
+            if tau_min[j].is_nan() || tau_max[j].is_nan() || tau_min[j] > tau_max[j] {
+                return Err(RowError::Bounds { what: "torque", joint: j, lo: tau_min[j], hi: tau_max[j] });
+            }
+        }
+        let (fs, fd, kc, xr) = match friction {
+            Some(f) => {
+                check_len("coulomb friction", f.coulomb, n)?;
+                check_len("viscous friction", f.viscous, n)?;
+                if f.coulomb.iter().chain(f.viscous).any(|v| !(v.is_finite() && *v >= 0.0)) {
+                    return Err(RowError::Param {
+                        what: "friction",
+                        why: "coefficients must be finite and >= 0".into(),
+                    });
+                }
+                if f.viscous.iter().any(|&d| d > 0.0) && (f.chords == 0 || !(f.x_range.is_finite() && f.x_range > 0.0))
+                {
+                    return Err(RowError::Param {
+                        what: "viscous friction",
+                        why: format!("needs chords >= 1 and a finite x_range > 0 (got {}, {})", f.chords, f.x_range),
+                    });
+                }
+                (f.coulomb.to_vec(), f.viscous.to_vec(), f.chords, f.x_range)
+            }
+            None => (vec![0.0; n], vec![0.0; n], 1, 1.0),
+        };
+        let need_dq = fs.iter().chain(&fd).any(|&v| v > 0.0);
+        let dq = match dq {
+            Some(d) => {
+                check_series("dq", d, np, n)?;
+                Some(d)
+            }
+            None if need_dq => {
+                return Err(RowError::Param { what: "dq", why: "friction needs q' along the path".into() });
+            }
+            None => None,
+        };
+        // Row layout: per joint 1 row, or 2(K+1) with viscous friction.
+        let mut tags = Vec::new();
+        let mut first = Vec::with_capacity(n);
+        for (j, &d) in fd.iter().enumerate() {
+            first.push(tags.len());
+            let count = if d > 0.0 { 2 * (kc + 1) } else { 1 };
+            tags.extend((0..count).map(|_| RowTag { joint: Some(j), limit: Limit::Torque }));
+        }
+        // sqrt approximations on [0, X]: chords (slope, intercept) and the tangent.
+        let mut chords: Vec<(f64, f64)> = (0..kc)
+            .map(|k| {
+                let (r0, r1) = (xr.sqrt() * k as f64 / kc as f64, xr.sqrt() * (k + 1) as f64 / kc as f64);
+                let slope = 1.0 / (r0 + r1);
+                (slope, r0 - slope * r0 * r0)
+            })
+            .collect();
+        chords.push((0.0, xr.sqrt()));
+        let x0 = xr / 4.0;
+        let tangent = (0.5 / x0.sqrt(), 0.5 * x0.sqrt());
+        // Without any friction every row is `[a/2, b, c, tau_min, tau_max]`
+        // (the general branch gives the same numbers: fs = 0 adds 0 to c).
+        let plain = !need_dq;
+        let kind = TorqueKind { a, b, c, tau_min, tau_max, dq, fs, fd, kc, first, chords, tangent, plain };
+        self.add(Kind::Torque(kind), tags);
+        Ok(self)
+    }
+
+    /// Plan the rows of [`velocity_rows`].
+    pub fn velocity(&mut self, dq: &'a JointSeries, vmin: &'a [f64], vmax: &'a [f64]) -> Result<&mut Self, RowError> {
+        let n = dq.dof();
+        check_series("dq", dq, self.points, n)?;
+        check_len("vmin", vmin, n)?;
+        check_len("vmax", vmax, n)?;
+        for j in 0..n {
+            if !(vmin[j] <= 0.0 && vmax[j] >= 0.0) {
+                return Err(RowError::Bounds { what: "velocity", joint: j, lo: vmin[j], hi: vmax[j] });
+            }
+        }
+        self.add(Kind::Velocity { dq, vmin, vmax }, (0..n).map(|j| RowTag { joint: Some(j), limit: Limit::Velocity }));
+        Ok(self)
+    }
+
+    /// Plan the rows of [`acceleration_rows`].
+    pub fn acceleration(
+        &mut self,
+        dq: &'a JointSeries,
+        ddq: &'a JointSeries,
+        amin: &'a [f64],
+        amax: &'a [f64],
+    ) -> Result<&mut Self, RowError> {
+        let n = dq.dof();
+        check_series("dq", dq, self.points, n)?;
+        check_series("ddq", ddq, self.points, n)?;
+        check_len("amin", amin, n)?;
+        check_len("amax", amax, n)?;
+        for j in 0..n {
+            if amin[j].is_nan() || amax[j].is_nan() || amin[j] > amax[j] {
+                return Err(RowError::Bounds { what: "acceleration", joint: j, lo: amin[j], hi: amax[j] });
+            }
+        }
+        let tags = (0..n).map(|j| RowTag { joint: Some(j), limit: Limit::Acceleration });
+        self.add(Kind::Acceleration { dq, ddq, amin, amax }, tags);
+        Ok(self)
+    }
+
+    /// Plan the row of [`tool_speed_row`].
+    pub fn tool_speed(&mut self, dr_norm: &'a [f64], v: f64) -> Result<&mut Self, RowError> {
+        check_len("dr_norm", dr_norm, self.points)?;
+        if v.is_nan() || v < 0.0 {
+            return Err(RowError::Param { what: "tool_speed", why: format!("must be >= 0, got {v}") });
+        }
+        self.add(Kind::ToolSpeed { dr_norm, v }, [RowTag { joint: None, limit: Limit::ToolSpeed }]);
+        Ok(self)
+    }
+
+    /// Plan the row of [`user_row`].
+    #[allow(clippy::too_many_arguments)]
+    pub fn user(
+        &mut self,
+        name: &str,
+        joint: Option<usize>,
+        alpha: &'a [f64],
+        beta: &'a [f64],
+        gamma: &'a [f64],
+        lo: &'a [f64],
+        hi: &'a [f64],
+    ) -> Result<&mut Self, RowError> {
+        for (w, v) in [("alpha", alpha), ("beta", beta), ("gamma", gamma), ("lo", lo), ("hi", hi)] {
+            check_len(w, v, self.points)?;
+        }
+        self.add(Kind::User { alpha, beta, gamma, lo, hi }, [RowTag { joint, limit: Limit::User(name.to_string()) }]);
+        Ok(self)
+    }
+
+    /// The constraint set of the planned rows on the grid `s` (which must
+    /// have the plan's number of points): every array allocated once at its
+    /// final size, every point's rows written once.
+    pub fn build(self, s: Vec<f64>) -> Result<ConstraintSet, RowError> {
+        if s.len() != self.points {
+            return Err(RowError::Shape { what: "grid", expected: self.points, got: s.len() });
+        }
+        let mut cs = ConstraintSet::new(s);
+        self.append_to(&mut cs)?;
+        Ok(cs)
+    }
+
+    /// Append the planned rows to every point of `cs` (after its own rows),
+    /// in one pass.
+    pub fn append_to(self, cs: &mut ConstraintSet) -> Result<(), RowError> {
+        if cs.points() != self.points {
+            return Err(RowError::Shape { what: "constraint set points", expected: self.points, got: cs.points() });
+        }
+        let RowPlan { kinds, tags, .. } = self;
+        // Offsets of each kind's rows within a point's new rows.
+        let mut bounds = Vec::with_capacity(kinds.len());
+        let mut start = 0;
+        for kind in &kinds {
+            let count = match kind {
+                Kind::Torque(t) => t.first.len() + t.fd.iter().filter(|&&d| d > 0.0).count() * (2 * t.kc + 1),
+                Kind::Velocity { dq, .. } | Kind::Acceleration { dq, .. } => dq.dof(),
+                Kind::ToolSpeed { .. } | Kind::User { .. } => 1,
+            };
+            bounds.push(start..start + count);
+            start += count;
+        }
+        debug_assert_eq!(start, tags.len());
+        grow_and_fill(cs, tags.len(), |i, mut out| {
+            for (kind, range) in kinds.iter().zip(&bounds) {
+                kind.fill(i, &mut out.sub(range.clone()));
+            }
+        });
+        cs.tags.extend(tags);
+        Ok(())
+    }
 }
 
 fn check_series(what: &'static str, s: &JointSeries, points: usize, n: usize) -> Result<(), RowError> {
@@ -144,109 +550,9 @@ pub fn torque_rows(
     dq: Option<&JointSeries>,
     friction: Option<&Friction<'_>>,
 ) -> Result<(), RowError> {
-    let (np, n) = (cs.points(), a.dof());
-    check_series("a", a, np, n)?;
-    check_series("b", b, np, n)?;
-    check_series("c", c, np, n)?;
-    check_len("tau_min", tau_min, n)?;
-    check_len("tau_max", tau_max, n)?;
-    for j in 0..n {
-        if tau_min[j].is_nan() || tau_max[j].is_nan() || tau_min[j] > tau_max[j] {
-            return Err(RowError::Bounds { what: "torque", joint: j, lo: tau_min[j], hi: tau_max[j] });
-        }
-    }
-    let zeros = vec![0.0; n];
-    let (fs, fd, kc, xr) = match friction {
-        Some(f) => {
-            check_len("coulomb friction", f.coulomb, n)?;
-            check_len("viscous friction", f.viscous, n)?;
-            if f.coulomb.iter().chain(f.viscous).any(|v| !(v.is_finite() && *v >= 0.0)) {
-                return Err(RowError::Param { what: "friction", why: "coefficients must be finite and >= 0".into() });
-            }
-            if f.viscous.iter().any(|&d| d > 0.0) && (f.chords == 0 || !(f.x_range.is_finite() && f.x_range > 0.0)) {
-                return Err(RowError::Param {
-                    what: "viscous friction",
-                    why: format!("needs chords >= 1 and a finite x_range > 0 (got {}, {})", f.chords, f.x_range),
-                });
-            }
-            (f.coulomb, f.viscous, f.chords, f.x_range)
-        }
-        None => (&zeros[..], &zeros[..], 1, 1.0),
-    };
-    let need_dq = fs.iter().chain(fd).any(|&v| v > 0.0);
-    let dq = match dq {
-        Some(d) => {
-            check_series("dq", d, np, n)?;
-            Some(d)
-        }
-        None if need_dq => {
-            return Err(RowError::Param { what: "dq", why: "friction needs q' along the path".into() });
-        }
-        None => None,
-    };
-    // Row layout: per joint 1 row, or 2(K+1) with viscous friction.
-    let mut tags = Vec::new();
-    let mut first = Vec::with_capacity(n);
-    for (j, &d) in fd.iter().enumerate() {
-        first.push(tags.len());
-        let count = if d > 0.0 { 2 * (kc + 1) } else { 1 };
-        tags.extend((0..count).map(|_| RowTag { joint: Some(j), limit: Limit::Torque }));
-    }
-    // sqrt approximations on [0, X]: chords (slope, intercept) and the tangent.
-    let mut chords: Vec<(f64, f64)> = (0..kc)
-        .map(|k| {
-            let (r0, r1) = (xr.sqrt() * k as f64 / kc as f64, xr.sqrt() * (k + 1) as f64 / kc as f64);
-            let slope = 1.0 / (r0 + r1);
-            (slope, r0 - slope * r0 * r0)
-        })
-        .collect();
-    chords.push((0.0, xr.sqrt()));
-    let x0 = xr / 4.0;
-    let tangent = (0.5 / x0.sqrt(), 0.5 * x0.sqrt());
-    append_rows(cs, tags, |i, out| {
-        let (ai, bi, ci) = (a.row(i), b.row(i), c.row(i));
-        for j in 0..n {
-            let qd = dq.map_or(0.0, |d| d.row(i)[j]);
-            let rest = qd.abs() <= DQ_REST;
-            let (g, lo, hi) = if rest {
-                (ci[j], tau_min[j] - fs[j], tau_max[j] + fs[j])
-            } else {
-                (ci[j] + fs[j] * qd.signum(), tau_min[j], tau_max[j])
-            };
-            let (al, be) = (0.5 * ai[j], bi[j]);
-            let f = first[j];
-            if fd[j] <= 0.0 {
-                out[f] = [al, be, g, lo, hi];
-                continue;
-            }
-            let rows = &mut out[f..f + 2 * (kc + 1)];
-            rows.fill(INACTIVE);
-            let w = if rest { 0.0 } else { fd[j] * qd };
-            let (up, low) = rows.split_at_mut(kc + 1);
-            if w == 0.0 {
-                up[0] = [al, be, g, f64::NEG_INFINITY, hi];
-                low[0] = [al, be, g, lo, f64::INFINITY];
-                continue;
-            }
-            let (chord_side, tangent_side, chord_is_upper) = if w > 0.0 { (low, up, false) } else { (up, low, true) };
-            for (r, &(sl, ic)) in chord_side.iter_mut().zip(&chords) {
-                *r = [al, be + w * sl, g + w * ic, f64::NEG_INFINITY, f64::INFINITY];
-                if chord_is_upper {
-                    r[4] = hi;
-                } else {
-                    r[3] = lo;
-                }
-            }
-            let mut t = [al, be + w * tangent.0, g + w * tangent.1, f64::NEG_INFINITY, f64::INFINITY];
-            if chord_is_upper {
-                t[3] = lo;
-            } else {
-                t[4] = hi;
-            }
-            tangent_side[0] = t;
-        }
-    });
-    Ok(())
+    let mut plan = RowPlan::new(cs.points());
+    plan.torque(a, b, c, tau_min, tau_max, dq, friction)?;
+    plan.append_to(cs)
 }
 
 /// Joint speed limits (eq. 14): `vmin_j <= q'_j sd <= vmax_j` with
@@ -254,23 +560,9 @@ pub fn torque_rows(
 /// `sign(q'_j)` can bind: row `q'_j^2 x <= v^2` (alpha = gamma = 0,
 /// beta = q'^2), `v = vmax` where q' > 0, `|vmin|` where q' < 0.
 pub fn velocity_rows(cs: &mut ConstraintSet, dq: &JointSeries, vmin: &[f64], vmax: &[f64]) -> Result<(), RowError> {
-    let n = dq.dof();
-    check_series("dq", dq, cs.points(), n)?;
-    check_len("vmin", vmin, n)?;
-    check_len("vmax", vmax, n)?;
-    for j in 0..n {
-        if !(vmin[j] <= 0.0 && vmax[j] >= 0.0) {
-            return Err(RowError::Bounds { what: "velocity", joint: j, lo: vmin[j], hi: vmax[j] });
-        }
-    }
-    let tags = (0..n).map(|j| RowTag { joint: Some(j), limit: Limit::Velocity }).collect();
-    append_rows(cs, tags, |i, out| {
-        for (j, (r, &d)) in out.iter_mut().zip(dq.row(i)).enumerate() {
-            let v = if d >= 0.0 { vmax[j] } else { -vmin[j] };
-            *r = [0.0, d * d, 0.0, f64::NEG_INFINITY, v * v];
-        }
-    });
-    Ok(())
+    let mut plan = RowPlan::new(cs.points());
+    plan.velocity(dq, vmin, vmax)?;
+    plan.append_to(cs)
 }
 
 /// Joint acceleration limits: `qdd_j = q'_j sdd + q''_j sd^2 = (q'_j/2) u +
@@ -282,36 +574,17 @@ pub fn acceleration_rows(
     amin: &[f64],
     amax: &[f64],
 ) -> Result<(), RowError> {
-    let n = dq.dof();
-    check_series("dq", dq, cs.points(), n)?;
-    check_series("ddq", ddq, cs.points(), n)?;
-    check_len("amin", amin, n)?;
-    check_len("amax", amax, n)?;
-    for j in 0..n {
-        if amin[j].is_nan() || amax[j].is_nan() || amin[j] > amax[j] {
-            return Err(RowError::Bounds { what: "acceleration", joint: j, lo: amin[j], hi: amax[j] });
-        }
-    }
-    let tags = (0..n).map(|j| RowTag { joint: Some(j), limit: Limit::Acceleration }).collect();
-    append_rows(cs, tags, |i, out| {
-        for (j, r) in out.iter_mut().enumerate() {
-            *r = [0.5 * dq.row(i)[j], ddq.row(i)[j], 0.0, amin[j], amax[j]];
-        }
-    });
-    Ok(())
+    let mut plan = RowPlan::new(cs.points());
+    plan.acceleration(dq, ddq, amin, amax)?;
+    plan.append_to(cs)
 }
 
 /// Tool speed (eq. 14): `|r'| sd <= v`, row `|r'|^2 x <= v^2`; `dr_norm[i]`
 /// is `|r'(s_i)|`.
 pub fn tool_speed_row(cs: &mut ConstraintSet, dr_norm: &[f64], v: f64) -> Result<(), RowError> {
-    check_len("dr_norm", dr_norm, cs.points())?;
-    if v.is_nan() || v < 0.0 {
-        return Err(RowError::Param { what: "tool_speed", why: format!("must be >= 0, got {v}") });
-    }
-    append_rows(cs, vec![RowTag { joint: None, limit: Limit::ToolSpeed }], |i, out| {
-        out[0] = [0.0, dr_norm[i] * dr_norm[i], 0.0, f64::NEG_INFINITY, v * v];
-    });
-    Ok(())
+    let mut plan = RowPlan::new(cs.points());
+    plan.tool_speed(dr_norm, v)?;
+    plan.append_to(cs)
 }
 
 /// A row of the user's: `lo <= alpha u + beta x + gamma <= hi` with per-point
@@ -327,12 +600,7 @@ pub fn user_row(
     lo: &[f64],
     hi: &[f64],
 ) -> Result<(), RowError> {
-    let np = cs.points();
-    for (w, v) in [("alpha", alpha), ("beta", beta), ("gamma", gamma), ("lo", lo), ("hi", hi)] {
-        check_len(w, v, np)?;
-    }
-    append_rows(cs, vec![RowTag { joint, limit: Limit::User(name.to_string()) }], |i, out| {
-        out[0] = [alpha[i], beta[i], gamma[i], lo[i], hi[i]];
-    });
-    Ok(())
+    let mut plan = RowPlan::new(cs.points());
+    plan.user(name, joint, alpha, beta, gamma, lo, hi)?;
+    plan.append_to(cs)
 }
