@@ -86,8 +86,7 @@ use pathdyn_core::robot::dynamics::{rnea, Workspace};
 use pathdyn_core::robot::urdf::load_chain;
 use pathdyn_core::robot::Chain;
 use pathdyn_core::solve::reachability;
-use pathdyn_core::space::constraints::ConstraintSet;
-use pathdyn_core::space::rows::{acceleration_rows, torque_rows, velocity_rows};
+use pathdyn_core::space::rows::RowPlan;
 
 // ---------------------------------------------------------------------------
 // Peak heap: a counting allocator around the system one.
@@ -211,21 +210,26 @@ fn pathdyn_pipeline(p: &Panda, kind: Kind, n: usize, t: Option<&mut [f64; 5]>) -
     let jp = JointPath::new(&p.s, &p.q).expect("waypoints");
     let joints = jp.sample(n).expect("points");
     let t1 = Instant::now();
-    let mut cs = ConstraintSet::new(joints.s.clone());
+    // All rows of a kind list in one pass (RowPlan), as the library's
+    // pipeline::constraint_set builds them.
+    let (vmin, amin) = (neg(&p.vel), neg(&p.acc));
     let (t2, cs) = match kind.torque(p) {
         Some(tau) => {
             let co = coefficients(&p.chain, joints);
             let t2 = Instant::now();
-            torque_rows(&mut cs, &co.a, &co.b, &co.c, &neg(&tau), &tau, None, None).expect("rows");
-            velocity_rows(&mut cs, &co.joints.dq, &neg(&p.vel), &p.vel).expect("rows");
-            acceleration_rows(&mut cs, &co.joints.dq, &co.joints.ddq, &neg(&p.acc), &p.acc).expect("rows");
-            (t2, cs)
+            let tmin = neg(&tau);
+            let mut plan = RowPlan::new(co.points());
+            plan.torque(&co.a, &co.b, &co.c, &tmin, &tau, None, None).expect("rows");
+            plan.velocity(&co.joints.dq, &vmin, &p.vel).expect("rows");
+            plan.acceleration(&co.joints.dq, &co.joints.ddq, &amin, &p.acc).expect("rows");
+            (t2, plan.build(co.s().to_vec()).expect("rows"))
         }
         None => {
             let t2 = Instant::now();
-            velocity_rows(&mut cs, &joints.dq, &neg(&p.vel), &p.vel).expect("rows");
-            acceleration_rows(&mut cs, &joints.dq, &joints.ddq, &neg(&p.acc), &p.acc).expect("rows");
-            (t2, cs)
+            let mut plan = RowPlan::new(joints.s.len());
+            plan.velocity(&joints.dq, &vmin, &p.vel).expect("rows");
+            plan.acceleration(&joints.dq, &joints.ddq, &amin, &p.acc).expect("rows");
+            (t2, plan.build(joints.s.clone()).expect("rows"))
         }
     };
     let t3 = Instant::now();

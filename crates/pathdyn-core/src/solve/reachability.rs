@@ -148,6 +148,23 @@ fn closed(cs: &ConstraintSet, index: usize, row: Option<(usize, Side)>, fallback
     }
 }
 
+/// Row k of no row: `x >= 0` below, nothing above (see [`Stage::build`]).
+const NONE_ROW: usize = usize::MAX;
+
+/// The rows of point i, as [`ConstraintSet::rows`], inlined into the hot loops.
+#[inline(always)]
+fn point_rows(cs: &ConstraintSet, i: usize) -> Rows<'_> {
+    let m = cs.tags.len();
+    let r = i * m..(i + 1) * m;
+    Rows {
+        alpha: &cs.alpha[r.clone()],
+        beta: &cs.beta[r.clone()],
+        gamma: &cs.gamma[r.clone()],
+        lo: &cs.lo[r.clone()],
+        hi: &cs.hi[r],
+    }
+}
+
 /// True when row `k`'s `side` fails at rest (`u = 0, x = 0`) at its point.
 fn fails_at_rest(cs: &ConstraintSet, point: usize, k: usize, side: Side) -> bool {
     let r = cs.rows(point);
@@ -351,24 +368,32 @@ impl Stage {
     /// Fill with the rows of point i (in their order) and `K_{i+1}`. Kept
     /// out of line, with its running bounds in locals, so that the row loop
     /// has registers of its own (inlined into [`solve`] it spilled them).
+    ///
+    /// The row loop assumes valid numbers and only accumulates, without a
+    /// branch, whether they were (a NaN or infinite coefficient makes
+    /// `a 0 + b 0 + g 0` NaN, a NaN bound fails `l == l`); a row in neither
+    /// variable that fails is also only noted. Either case is rare, and then
+    /// [`Stage::build_checked`] runs the same loop row by row and reports the
+    /// first unusable row or the violated one, exactly as if every row had
+    /// been checked on the way.
     #[inline(never)]
     fn build(&mut self, cs: &ConstraintSet, i: usize, next: (f64, f64)) -> Result<(), Infeasible> {
-        let rows = cs.rows(i);
+        let rows = point_rows(cs, i);
         let m = rows.len();
         let (planes, code, slot) = (&mut self.planes[..], &mut self.code[..], &mut self.slot[..]);
         let mut np = 0;
         let (mut xlo, mut xhi) = (0.0, f64::INFINITY);
         // Row and side of the x bounds (NONE_ROW: x >= 0 below, nothing above).
-        const NONE_ROW: usize = usize::MAX;
         let (mut xlo_k, mut xlo_side, mut xhi_k, mut xhi_side) = (NONE_ROW, Side::Lower, NONE_ROW, Side::Upper);
         let mut rest_ok = true;
+        let mut finite = 0.0;
+        let mut bounds_ok = true;
+        let mut zero_rows_ok = true;
         let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi).enumerate();
         for (k, ((((&a, &b), &g), &l), &h)) in it {
-            // NaN or an infinite coefficient makes the sum NaN.
-            if !(a * 0.0 + b * 0.0 + g * 0.0 == 0.0) | l.is_nan() | h.is_nan() {
-                return Err(bad_row_error(cs, i, k));
-            }
-            rest_ok &= l <= g && g <= h;
+            finite += a * 0.0 + b * 0.0 + g * 0.0;
+            bounds_ok &= (l == l) & (h == h);
+            rest_ok &= (l <= g) & (g <= h);
             if a != 0.0 {
                 if h < f64::INFINITY {
                     slot[2 * k] = np;
@@ -395,14 +420,11 @@ impl Stage {
                     (xlo, xlo_k, xlo_side) = (xl, k, sl);
                 }
             } else {
-                let what = "this limit does not depend on the motion and is violated here";
-                if exceeds(g, h, 0.0) {
-                    return Err(closed(cs, i, Some((k, Side::Upper)), "", what));
-                }
-                if exceeds(l, g, 0.0) {
-                    return Err(closed(cs, i, Some((k, Side::Lower)), "", what));
-                }
+                zero_rows_ok &= !exceeds(g, h, 0.0) & !exceeds(l, g, 0.0);
             }
+        }
+        if !(finite == 0.0 && bounds_ok && zero_rows_ok) {
+            return Err(self.build_checked(cs, i));
         }
         self.np = np;
         self.xlo = xlo;
@@ -418,6 +440,32 @@ impl Stage {
         }
         self.push(HalfPlane { a: [-delta, -1.0], b: -next.0 }, 2 * m + 1);
         Ok(())
+    }
+
+    /// The error of a point whose rows [`Stage::build`] found unusable or
+    /// violated: the rows in order, the first that is unusable (NaN, an
+    /// infinite coefficient) or, in neither variable, violated.
+    #[cold]
+    #[inline(never)]
+    fn build_checked(&mut self, cs: &ConstraintSet, i: usize) -> Infeasible {
+        let rows = cs.rows(i);
+        let what = "this limit does not depend on the motion and is violated here";
+        for k in 0..rows.len() {
+            if bad_row(&rows, k) {
+                return bad_row_error(cs, i, k);
+            }
+            let (a, b, g, l, h) = (rows.alpha[k], rows.beta[k], rows.gamma[k], rows.lo[k], rows.hi[k]);
+            if a == 0.0 && b == 0.0 {
+                if exceeds(g, h, 0.0) {
+                    return closed(cs, i, Some((k, Side::Upper)), "", what);
+                }
+                if exceeds(l, g, 0.0) {
+                    return closed(cs, i, Some((k, Side::Lower)), "", what);
+                }
+            }
+        }
+        // Not reached: build found a row that fails one of the tests above.
+        input_error(cs, i, "constraint_set", format!("unusable rows at point {i}"))
     }
 
     /// The current plane index of a code, if present.
@@ -630,7 +678,7 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
     let mut active = vec![None; n];
     x[0] = x_start;
     for i in 0..n - 1 {
-        let rows = cs.rows(i);
+        let rows = point_rows(cs, i);
         let delta = cs.s[i + 1] - cs.s[i];
         let xi = x[i];
         let (klo, khi) = kset[i + 1];

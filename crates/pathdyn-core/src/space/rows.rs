@@ -186,16 +186,28 @@ impl Kind<'_> {
     fn fill(&self, i: usize, out: &mut RowsOut<'_>) {
         match self {
             Kind::Torque(t) => t.fill(i, out),
+            // Zipped slices: one loop without bounds checks per array.
             Kind::Velocity { dq, vmin, vmax } => {
-                for (j, &d) in dq.row(i).iter().enumerate() {
-                    let v = if d >= 0.0 { vmax[j] } else { -vmin[j] };
-                    out.set(j, [0.0, d * d, 0.0, f64::NEG_INFINITY, v * v]);
+                let d = dq.row(i);
+                out.alpha.fill(0.0);
+                out.gamma.fill(0.0);
+                out.lo.fill(f64::NEG_INFINITY);
+                for (b, &d) in out.beta.iter_mut().zip(d) {
+                    *b = d * d;
+                }
+                for ((h, &d), (&vn, &vx)) in out.hi.iter_mut().zip(d).zip(vmin.iter().zip(vmax.iter())) {
+                    let v = if d >= 0.0 { vx } else { -vn };
+                    *h = v * v;
                 }
             }
             Kind::Acceleration { dq, ddq, amin, amax } => {
-                for (j, (&d, &dd)) in dq.row(i).iter().zip(ddq.row(i)).enumerate() {
-                    out.set(j, [0.5 * d, dd, 0.0, amin[j], amax[j]]);
+                for (a, &d) in out.alpha.iter_mut().zip(dq.row(i)) {
+                    *a = 0.5 * d;
                 }
+                out.beta.copy_from_slice(ddq.row(i));
+                out.gamma.fill(0.0);
+                out.lo.copy_from_slice(amin);
+                out.hi.copy_from_slice(amax);
             }
             Kind::ToolSpeed { dr_norm, v } => {
                 out.set(0, [0.0, dr_norm[i] * dr_norm[i], 0.0, f64::NEG_INFINITY, v * v]);
@@ -212,9 +224,13 @@ impl TorqueKind<'_> {
     fn fill(&self, i: usize, out: &mut RowsOut<'_>) {
         let (ai, bi, ci) = (self.a.row(i), self.b.row(i), self.c.row(i));
         if self.plain {
-            for j in 0..ai.len() {
-                out.set(j, [0.5 * ai[j], bi[j], ci[j], self.tau_min[j], self.tau_max[j]]);
+            for (o, &a) in out.alpha.iter_mut().zip(ai) {
+                *o = 0.5 * a;
             }
+            out.beta.copy_from_slice(bi);
+            out.gamma.copy_from_slice(ci);
+            out.lo.copy_from_slice(self.tau_min);
+            out.hi.copy_from_slice(self.tau_max);
             return;
         }
         let (fs, fd, kc) = (&self.fs, &self.fd, self.kc);
