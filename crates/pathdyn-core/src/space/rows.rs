@@ -85,6 +85,19 @@ impl RowsOut<'_> {
         self.hi[r] = v[4];
     }
 
+    /// The rows as `((((alpha, beta), gamma), lo), hi)`, for loops without
+    /// bounds checks.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn iter(&mut self) -> impl Iterator<Item = ((((&mut f64, &mut f64), &mut f64), &mut f64), &mut f64)> + '_ {
+        self.alpha
+            .iter_mut()
+            .zip(self.beta.iter_mut())
+            .zip(self.gamma.iter_mut())
+            .zip(self.lo.iter_mut())
+            .zip(self.hi.iter_mut())
+    }
+
     /// The rows `range` of these.
     #[inline(always)]
     fn sub(&mut self, range: std::ops::Range<usize>) -> RowsOut<'_> {
@@ -100,16 +113,20 @@ impl RowsOut<'_> {
 
 /// Make room for `k` more rows per point (tags are the caller's) and call
 /// `fill(i, out)` once per point, in order, with the `k` new rows of point i.
-/// An empty set gets its arrays at their exact final size; a non-empty one
-/// grows them in place, moving each point's old rows up from the last point
-/// down (the destination never overlaps a row not yet moved).
+///
+/// An empty set gets each array allocated once at its final size; a
+/// non-empty one grows its arrays in place, moving each point's old rows up
+/// from the last point down (the destination never overlaps a row not yet
+/// moved), then writes the new rows where they belong.
 fn grow_and_fill(cs: &mut ConstraintSet, k: usize, mut fill: impl FnMut(usize, RowsOut<'_>)) {
     let n = cs.points();
     let m = cs.m();
     let m1 = m + k;
     for v in [&mut cs.alpha, &mut cs.beta, &mut cs.gamma, &mut cs.lo, &mut cs.hi] {
         if m == 0 {
-            *v = vec![0.0; n * m1];
+            // One allocation at the final size (zeroed by the allocator: one
+            // memset, no per-point copies).
+            *v = vec![0.0; n * k];
         } else {
             v.resize(n * m1, 0.0);
             for i in (1..n).rev() {
@@ -186,28 +203,19 @@ impl Kind<'_> {
     fn fill(&self, i: usize, out: &mut RowsOut<'_>) {
         match self {
             Kind::Torque(t) => t.fill(i, out),
-            // Zipped slices: one loop without bounds checks per array.
+            // Zipped slices: one loop over the rows, no bounds checks.
             Kind::Velocity { dq, vmin, vmax } => {
-                let d = dq.row(i);
-                out.alpha.fill(0.0);
-                out.gamma.fill(0.0);
-                out.lo.fill(f64::NEG_INFINITY);
-                for (b, &d) in out.beta.iter_mut().zip(d) {
-                    *b = d * d;
-                }
-                for ((h, &d), (&vn, &vx)) in out.hi.iter_mut().zip(d).zip(vmin.iter().zip(vmax.iter())) {
+                let it = out.iter().zip(dq.row(i).iter().zip(vmin.iter().zip(vmax.iter())));
+                for (((((a, b), g), lo), hi), (&d, (&vn, &vx))) in it {
                     let v = if d >= 0.0 { vx } else { -vn };
-                    *h = v * v;
+                    (*a, *b, *g, *lo, *hi) = (0.0, d * d, 0.0, f64::NEG_INFINITY, v * v);
                 }
             }
             Kind::Acceleration { dq, ddq, amin, amax } => {
-                for (a, &d) in out.alpha.iter_mut().zip(dq.row(i)) {
-                    *a = 0.5 * d;
+                let it = out.iter().zip(dq.row(i).iter().zip(ddq.row(i)).zip(amin.iter().zip(amax.iter())));
+                for (((((a, b), g), lo), hi), ((&d, &dd), (&an, &ax))) in it {
+                    (*a, *b, *g, *lo, *hi) = (0.5 * d, dd, 0.0, an, ax);
                 }
-                out.beta.copy_from_slice(ddq.row(i));
-                out.gamma.fill(0.0);
-                out.lo.copy_from_slice(amin);
-                out.hi.copy_from_slice(amax);
             }
             Kind::ToolSpeed { dr_norm, v } => {
                 out.set(0, [0.0, dr_norm[i] * dr_norm[i], 0.0, f64::NEG_INFINITY, v * v]);
@@ -224,13 +232,10 @@ impl TorqueKind<'_> {
     fn fill(&self, i: usize, out: &mut RowsOut<'_>) {
         let (ai, bi, ci) = (self.a.row(i), self.b.row(i), self.c.row(i));
         if self.plain {
-            for (o, &a) in out.alpha.iter_mut().zip(ai) {
-                *o = 0.5 * a;
+            let it = out.iter().zip(ai.iter().zip(bi).zip(ci)).zip(self.tau_min.iter().zip(self.tau_max));
+            for ((((((a, b), g), lo), hi), ((&aj, &bj), &cj)), (&tn, &tx)) in it {
+                (*a, *b, *g, *lo, *hi) = (0.5 * aj, bj, cj, tn, tx);
             }
-            out.beta.copy_from_slice(bi);
-            out.gamma.copy_from_slice(ci);
-            out.lo.copy_from_slice(self.tau_min);
-            out.hi.copy_from_slice(self.tau_max);
             return;
         }
         let (fs, fd, kc) = (&self.fs, &self.fd, self.kc);
