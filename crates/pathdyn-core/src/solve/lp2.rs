@@ -69,6 +69,50 @@ pub struct HalfPlane {
     pub b: f64,
 }
 
+/// The half-planes of an LP, read by index: a slice, or planes a caller
+/// computes on the fly from its own data (the reachability solver reads
+/// them straight from the constraint rows, without building a list per
+/// stage). A plane with `b = +inf` never binds, so a source may stand one in
+/// for a constraint that does not exist.
+pub trait Planes {
+    /// Number of half-planes.
+    fn count(&self) -> usize;
+
+    /// Half-plane k (`k < count()`).
+    fn plane(&self, k: usize) -> HalfPlane;
+
+    /// The first index `>= from` whose residual `a . p - b` is not `<= 0`
+    /// (positive or NaN), `count()` if none. It must evaluate exactly
+    /// `a[0] * p[0] + a[1] * p[1] - b` of [`Planes::plane`] (the rounding of
+    /// the solver's own test), so that every plane it skips is one the
+    /// solver accepts.
+    fn first_positive(&self, from: usize, p: [f64; 2]) -> usize {
+        (from..self.count())
+            .find(|&k| {
+                let h = self.plane(k);
+                !(h.a[0] * p[0] + h.a[1] * p[1] - h.b <= 0.0)
+            })
+            .unwrap_or(self.count())
+    }
+}
+
+impl Planes for [HalfPlane] {
+    #[inline]
+    fn count(&self) -> usize {
+        self.len()
+    }
+
+    #[inline]
+    fn plane(&self, k: usize) -> HalfPlane {
+        self[k]
+    }
+
+    #[inline]
+    fn first_positive(&self, from: usize, p: [f64; 2]) -> usize {
+        from + first_positive(&self[from..], p)
+    }
+}
+
 /// One constraint of an LP.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Constraint {
@@ -225,6 +269,17 @@ fn first_positive(planes: &[HalfPlane], p: [f64; 2]) -> usize {
 /// `first` are taken first (a warm start; invalid indices are ignored), the
 /// rest in slice order. No allocation.
 pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64; 2], first: &[usize]) -> Outcome {
+    maximise_in(c, planes, lower, upper, first)
+}
+
+/// [`maximise`] over any [`Planes`] (the same algorithm, the same order).
+pub fn maximise_in<P: Planes + ?Sized>(
+    c: [f64; 2],
+    planes: &P,
+    lower: [f64; 2],
+    upper: [f64; 2],
+    first: &[usize],
+) -> Outcome {
     let mut lo = [0.0; 2];
     let mut hi = [0.0; 2];
     let mut lo_id = [Id::Artificial; 2];
@@ -276,14 +331,14 @@ pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
     let far = active.contains(&Some(Id::Artificial));
     let mut v = Pt::corner(corner, far);
 
-    let n = planes.len();
+    let n = planes.count();
     // The order: `first`, then the rest in slice order. The check is inline;
     // only a violated half-plane calls the (rarer, longer) line LP. `pos` is
     // the number of half-planes taken before the one visited.
     macro_rules! visit {
         ($k:expr, $pos:expr) => {{
             let k = $k;
-            if violates(&planes[k], &v) {
+            if violates(&planes.plane(k), &v) {
                 match on_line(c, planes, k, order(first, n).take($pos), &lo, &hi, &lo_id, &hi_id) {
                     Ok((p, g)) => {
                         v = p;
@@ -306,7 +361,7 @@ pub fn maximise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
         if !v.far {
             // A half-plane that holds exactly at the point cannot be violated
             // (see `violates`): jump to the next one that may be.
-            k += first_positive(&planes[k..], v.p);
+            k = planes.first_positive(k, v.p);
             if k >= n {
                 break;
             }
@@ -331,14 +386,25 @@ pub fn minimise(c: [f64; 2], planes: &[HalfPlane], lower: [f64; 2], upper: [f64;
     maximise([-c[0], -c[1]], planes, lower, upper, first)
 }
 
+/// [`minimise`] over any [`Planes`].
+pub fn minimise_in<P: Planes + ?Sized>(
+    c: [f64; 2],
+    planes: &P,
+    lower: [f64; 2],
+    upper: [f64; 2],
+    first: &[usize],
+) -> Outcome {
+    maximise_in([-c[0], -c[1]], planes, lower, upper, first)
+}
+
 /// The one-variable LP on the boundary line of `planes[k]`: the best point
 /// of that line that satisfies the box and the half-planes `prior`, with the
 /// constraint that bounds it (if any).
 #[allow(clippy::too_many_arguments)]
 #[inline(never)]
-fn on_line(
+fn on_line<P: Planes + ?Sized>(
     c: [f64; 2],
-    planes: &[HalfPlane],
+    planes: &P,
     k: usize,
     prior: impl Iterator<Item = usize>,
     lo: &[f64; 2],
@@ -346,7 +412,7 @@ fn on_line(
     lo_id: &[Id; 2],
     hi_id: &[Id; 2],
 ) -> Result<(Pt, Option<Id>), [Option<Constraint>; 3]> {
-    let h = &planes[k];
+    let h = &planes.plane(k);
     let this = Some(Constraint::Plane(k));
     let a = h.a;
     let nn = a[0] * a[0] + a[1] * a[1];
@@ -392,7 +458,7 @@ fn on_line(
     }
 
     for gi in prior {
-        let g = &planes[gi];
+        let g = &planes.plane(gi);
         let gd = along(g.a, d);
         let slack = g.b - (g.a[0] * p0[0] + g.a[1] * p0[1]);
         if gd == 0.0 {
@@ -421,7 +487,7 @@ fn on_line(
         let p = pt.p;
         let bad = |id: Id| match id {
             Id::Artificial => true,
-            Id::Real(Constraint::Plane(gi)) => violates(&planes[gi], &pt),
+            Id::Real(Constraint::Plane(gi)) => violates(&planes.plane(gi), &pt),
             Id::Real(Constraint::Lower(j)) => box_violates(p[j], lo[j], -1.0),
             Id::Real(Constraint::Upper(j)) => box_violates(p[j], hi[j], 1.0),
         };

@@ -16,7 +16,9 @@
 //!    at `(u, x_end)` (a range of u, computed once). Its two ends are two LPs
 //!    in two variables ([`super::lp2`]), warm-started from the constraints
 //!    active at stage i+1. Rows in x alone (speed limits) become the box
-//!    bounds of x, rows in neither variable a yes/no test.
+//!    bounds of x, rows in neither variable a yes/no test. The LPs read the
+//!    half-planes of the other rows in place from the constraint set (no
+//!    list is built per stage).
 //! 2. Forward pass (the paper's Algorithm 1, greedy): from `x_0 = start^2`,
 //!    take at each stage the largest `u_i` such that the rows of point i hold
 //!    at `(u_i, x_i)` and `x_i + delta_i u_i` lies in `K_{i+1}`; that is a
@@ -96,22 +98,12 @@ struct LastRange {
     hi_org: Option<Origin>,
 }
 
-/// The scratch of one backward stage, reused for every stage.
+/// What one backward stage keeps besides the rows (which the LPs read in
+/// place, see [`StagePlanes`]), reused for every stage.
 struct Stage {
-    /// Half-planes in (u, x): the rows of point i with alpha != 0, then the
-    /// two of `K_{i+1}`; the first `np` entries are the current stage's (a
-    /// buffer of fixed length 2m+2, written by index: no `Vec::push` with its
-    /// length reloaded from memory after every store).
-    planes: Vec<HalfPlane>,
-    /// For each plane, its code: `2k` (row k, upper) / `2k+1` (row k,
-    /// lower), `2m` / `2m+1` for `K_{i+1}` above / below.
-    code: Vec<usize>,
-    /// Number of planes of the current stage.
-    np: usize,
-    /// Code -> plane index at the current stage (valid if `code[slot[c]] == c`).
-    slot: Vec<usize>,
-    /// Number of planes from rows (the ones before the two of `K_{i+1}`).
-    row_planes: usize,
+    /// The two half-planes of `x + delta_i u` in `K_{i+1}` (above: `+inf`
+    /// on the right where `K_{i+1}` is unbounded, so it never binds).
+    next: [HalfPlane; 2],
     /// Every row holds exactly at rest, `(u, x) = (0, 0)`.
     rest_ok: bool,
     /// Box of x from rows in x alone and `x >= 0`.
@@ -337,14 +329,91 @@ fn last_range(cs: &ConstraintSet, x_end: f64) -> Result<LastRange, Infeasible> {
     Ok(r)
 }
 
+/// A half-plane that never binds: stands in for a row side that is no
+/// half-plane of the stage (a row in x alone or in neither variable, an
+/// infinite bound) and for an unbounded `K_{i+1}` above.
+const NEVER: HalfPlane = HalfPlane { a: [0.0, 0.0], b: f64::INFINITY };
+
+/// The half-planes of stage i in (u, x), read straight from the rows of
+/// point i (no list is built per stage): plane `2k` is row k's upper side
+/// `alpha u + beta x <= hi - gamma`, plane `2k + 1` its lower side
+/// `-alpha u - beta x <= gamma - lo`, both [`NEVER`] where alpha = 0 (rows
+/// in x alone are the box of x); planes `2m` and `2m + 1` keep
+/// `x + delta u` in `K_{i+1}` from above and below. The index of a plane is
+/// thus also its code (row and side), the same at every stage, which the
+/// warm start uses.
+struct StagePlanes<'a> {
+    rows: Rows<'a>,
+    next: [HalfPlane; 2],
+}
+
+impl lp2::Planes for StagePlanes<'_> {
+    #[inline]
+    fn count(&self) -> usize {
+        2 * self.rows.len() + 2
+    }
+
+    #[inline(always)]
+    fn plane(&self, p: usize) -> HalfPlane {
+        let m = self.rows.len();
+        if p >= 2 * m {
+            return self.next[p - 2 * m];
+        }
+        let (r, k) = (&self.rows, p / 2);
+        let (a, b, g) = (r.alpha[k], r.beta[k], r.gamma[k]);
+        if a == 0.0 {
+            NEVER
+        } else if p % 2 == 0 {
+            HalfPlane { a: [a, b], b: r.hi[k] - g }
+        } else {
+            HalfPlane { a: [-a, -b], b: g - r.lo[k] }
+        }
+    }
+
+    /// Row by row, both sides from one read of the row; the residuals are
+    /// those of [`StagePlanes::plane`] term by term (same rounding).
+    #[inline]
+    fn first_positive(&self, from: usize, p: [f64; 2]) -> usize {
+        let m = self.rows.len();
+        let resid = |h: HalfPlane| h.a[0] * p[0] + h.a[1] * p[1] - h.b;
+        let mut q = from;
+        if q < 2 * m && q % 2 == 1 {
+            if !(resid(self.plane(q)) <= 0.0) {
+                return q;
+            }
+            q += 1;
+        }
+        if q < 2 * m {
+            let r = &self.rows;
+            let k0 = q / 2;
+            let it = r.alpha[k0..].iter().zip(&r.beta[k0..]).zip(&r.gamma[k0..]).zip(&r.lo[k0..]).zip(&r.hi[k0..]);
+            for (k, ((((&a, &b), &g), &l), &h)) in (k0..).zip(it) {
+                if a == 0.0 {
+                    continue;
+                }
+                if !(a * p[0] + b * p[1] - (h - g) <= 0.0) {
+                    return 2 * k;
+                }
+                if !(-a * p[0] + -b * p[1] - (g - l) <= 0.0) {
+                    return 2 * k + 1;
+                }
+            }
+            q = 2 * m;
+        }
+        while q < 2 * m + 2 {
+            if !(resid(self.next[q - 2 * m]) <= 0.0) {
+                return q;
+            }
+            q += 1;
+        }
+        q
+    }
+}
+
 impl Stage {
-    fn new(m: usize) -> Self {
+    fn new() -> Self {
         Stage {
-            planes: vec![HalfPlane { a: [0.0; 2], b: 0.0 }; 2 * m + 2],
-            code: vec![usize::MAX; 2 * m + 2],
-            np: 0,
-            slot: vec![usize::MAX; 2 * m + 2],
-            row_planes: 0,
+            next: [NEVER; 2],
             rest_ok: true,
             xlo: 0.0,
             xhi: f64::INFINITY,
@@ -353,21 +422,16 @@ impl Stage {
         }
     }
 
-    fn push(&mut self, h: HalfPlane, code: usize) {
-        self.slot[code] = self.np;
-        self.planes[self.np] = h;
-        self.code[self.np] = code;
-        self.np += 1;
+    /// The half-planes of the current stage (built for point i).
+    fn planes<'a>(&self, cs: &'a ConstraintSet, i: usize) -> StagePlanes<'a> {
+        StagePlanes { rows: point_rows(cs, i), next: self.next }
     }
 
-    /// The half-planes of the current stage.
-    fn planes(&self) -> &[HalfPlane] {
-        &self.planes[..self.np]
-    }
-
-    /// Fill with the rows of point i (in their order) and `K_{i+1}`. Kept
-    /// out of line, with its running bounds in locals, so that the row loop
-    /// has registers of its own (inlined into [`solve`] it spilled them).
+    /// Prepare stage i: check the rows of point i, the box of x from the
+    /// rows in x alone, whether rest satisfies every row, and the planes of
+    /// `K_{i+1}` (the rows with alpha != 0 are read in place by the LPs,
+    /// [`StagePlanes`]). Kept out of line, with its running bounds in locals,
+    /// so that the row loop has registers of its own.
     ///
     /// The row loop assumes valid numbers and only accumulates, without a
     /// branch, whether they were (a NaN or infinite coefficient makes
@@ -379,9 +443,6 @@ impl Stage {
     #[inline(never)]
     fn build(&mut self, cs: &ConstraintSet, i: usize, next: (f64, f64)) -> Result<(), Infeasible> {
         let rows = point_rows(cs, i);
-        let m = rows.len();
-        let (planes, code, slot) = (&mut self.planes[..], &mut self.code[..], &mut self.slot[..]);
-        let mut np = 0;
         let (mut xlo, mut xhi) = (0.0, f64::INFINITY);
         // Row and side of the x bounds (NONE_ROW: x >= 0 below, nothing above).
         let (mut xlo_k, mut xlo_side, mut xhi_k, mut xhi_side) = (NONE_ROW, Side::Lower, NONE_ROW, Side::Upper);
@@ -395,18 +456,7 @@ impl Stage {
             bounds_ok &= (l == l) & (h == h);
             rest_ok &= (l <= g) & (g <= h);
             if a != 0.0 {
-                if h < f64::INFINITY {
-                    slot[2 * k] = np;
-                    planes[np] = HalfPlane { a: [a, b], b: h - g };
-                    code[np] = 2 * k;
-                    np += 1;
-                }
-                if l > f64::NEG_INFINITY {
-                    slot[2 * k + 1] = np;
-                    planes[np] = HalfPlane { a: [-a, -b], b: g - l };
-                    code[np] = 2 * k + 1;
-                    np += 1;
-                }
+                // A half-plane pair of the LPs, read in place (StagePlanes).
             } else if b != 0.0 {
                 let (xu, xl, su, sl) = if b > 0.0 {
                     ((h - g) / b, (l - g) / b, Side::Upper, Side::Lower)
@@ -426,19 +476,15 @@ impl Stage {
         if !(finite == 0.0 && bounds_ok && zero_rows_ok) {
             return Err(self.build_checked(cs, i));
         }
-        self.np = np;
         self.xlo = xlo;
         self.xhi = xhi;
         self.xlo_org =
             if xlo_k == NONE_ROW { Origin::NonNegative } else { Origin::Row { point: i, k: xlo_k, side: xlo_side } };
         self.xhi_org = (xhi_k != NONE_ROW).then_some(Origin::Row { point: i, k: xhi_k, side: xhi_side });
-        self.row_planes = self.np;
         self.rest_ok = rest_ok;
         let delta = cs.s[i + 1] - cs.s[i];
-        if next.1 < f64::INFINITY {
-            self.push(HalfPlane { a: [delta, 1.0], b: next.1 }, 2 * m);
-        }
-        self.push(HalfPlane { a: [-delta, -1.0], b: -next.0 }, 2 * m + 1);
+        self.next[0] = if next.1 < f64::INFINITY { HalfPlane { a: [delta, 1.0], b: next.1 } } else { NEVER };
+        self.next[1] = HalfPlane { a: [-delta, -1.0], b: -next.0 };
         Ok(())
     }
 
@@ -468,17 +514,17 @@ impl Stage {
         input_error(cs, i, "constraint_set", format!("unusable rows at point {i}"))
     }
 
-    /// The current plane index of a code, if present.
-    fn index_of(&self, code: usize) -> Option<usize> {
-        let idx = *self.slot.get(code)?;
-        (idx < self.np && self.code[idx] == code).then_some(idx)
+    /// The plane of a code at the current stage, if it is one there (not a
+    /// stand-in that never binds).
+    fn index_of(planes: &StagePlanes, code: usize) -> Option<usize> {
+        use lp2::Planes as _;
+        (code < planes.count() && planes.plane(code).b < f64::INFINITY).then_some(code)
     }
 
     /// Origin of an LP constraint at stage i.
     fn origin(&self, i: usize, m: usize, c: Option<Constraint>, last: Option<&LastRange>) -> Option<Origin> {
         match c? {
-            Constraint::Plane(idx) => {
-                let code = self.code[idx];
+            Constraint::Plane(code) => {
                 if code >= 2 * m {
                     Some(Origin::Next)
                 } else {
@@ -495,11 +541,11 @@ impl Stage {
 }
 
 /// Codes of the planes active at an LP optimum (for the next stage's warm start).
-fn warm_codes(stage: &Stage, active: &[Option<Constraint>; 2]) -> [usize; 2] {
+fn warm_codes(active: &[Option<Constraint>; 2]) -> [usize; 2] {
     let mut w = [usize::MAX; 2];
     for (slot, a) in w.iter_mut().zip(active) {
-        if let Some(Constraint::Plane(idx)) = a {
-            *slot = stage.code[*idx];
+        if let Some(Constraint::Plane(code)) = a {
+            *slot = *code;
         }
     }
     w
@@ -517,7 +563,7 @@ fn diagnose(
 ) -> Infeasible {
     let m = cs.m();
     let (lower, upper) = bounds;
-    let own = &stage.planes[..stage.row_planes];
+    let own = &StagePlanes { rows: point_rows(cs, i), next: [NEVER; 2] };
     let origins = |cs3: &[Option<Constraint>]| -> [Option<Origin>; 3] {
         let mut o = [None; 3];
         for (dst, c) in o.iter_mut().zip(cs3) {
@@ -525,7 +571,7 @@ fn diagnose(
         }
         o
     };
-    match lp2::maximise([0.0, 1.0], own, lower, upper, &[]) {
+    match lp2::maximise_in([0.0, 1.0], own, lower, upper, &[]) {
         Outcome::Infeasible { conflict } => {
             let who = pick(cs, &origins(&conflict), true);
             return closed(cs, i, who, "polygon", "no motion satisfies all limits at this point");
@@ -534,7 +580,7 @@ fn diagnose(
     }
     let delta = cs.s[i + 1] - cs.s[i];
     let c = [delta, 1.0];
-    if let Outcome::Optimal { p, active } = lp2::maximise(c, own, lower, upper, &[]) {
+    if let Outcome::Optimal { p, active } = lp2::maximise_in(c, own, lower, upper, &[]) {
         let reach = p[1] + delta * p[0];
         if reach < next.0 {
             let who = pick(cs, &origins(&active), false);
@@ -545,7 +591,7 @@ fn diagnose(
             return closed(cs, i, who, "controllable_set", &what);
         }
     }
-    if let Outcome::Optimal { p, active } = lp2::minimise(c, own, lower, upper, &[]) {
+    if let Outcome::Optimal { p, active } = lp2::minimise_in(c, own, lower, upper, &[]) {
         let reach = p[1] + delta * p[0];
         if reach > next.1 {
             let who = pick(cs, &origins(&active), false);
@@ -577,27 +623,28 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
     // Backward pass.
     let mut kset = vec![(0.0, 0.0); n];
     kset[n - 1] = (x_end, x_end);
-    let mut stage = Stage::new(m);
+    let mut stage = Stage::new();
     let mut warm_max = [usize::MAX; 2];
     let mut warm_min = [usize::MAX; 2];
     let mut first_active = ([None; 2], [None; 2]);
     for i in (0..n - 1).rev() {
         let next = kset[i + 1];
         stage.build(cs, i, next)?;
+        let planes = stage.planes(cs, i);
         let last_here = (i == n - 2).then_some(&last);
         let (ulo, uhi) = last_here.map_or((f64::NEG_INFINITY, f64::INFINITY), |l| (l.lo, l.hi));
         let bounds = ([ulo, stage.xlo], [uhi, stage.xhi]);
         let mut warm = [usize::MAX; 2];
         let mut nw = 0;
         for &c in &warm_max {
-            if let Some(idx) = (c != usize::MAX).then(|| stage.index_of(c)).flatten() {
+            if let Some(idx) = Stage::index_of(&planes, c) {
                 warm[nw] = idx;
                 nw += 1;
             }
         }
-        let hi = match lp2::maximise([0.0, 1.0], stage.planes(), bounds.0, bounds.1, &warm[..nw]) {
+        let hi = match lp2::maximise_in([0.0, 1.0], &planes, bounds.0, bounds.1, &warm[..nw]) {
             Outcome::Optimal { p, active } => {
-                warm_max = warm_codes(&stage, &active);
+                warm_max = warm_codes(&active);
                 if i == 0 {
                     first_active.0 = active;
                 }
@@ -621,14 +668,14 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Rea
         }
         nw = 0;
         for &c in &warm_min {
-            if let Some(idx) = (c != usize::MAX).then(|| stage.index_of(c)).flatten() {
+            if let Some(idx) = Stage::index_of(&planes, c) {
                 warm[nw] = idx;
                 nw += 1;
             }
         }
-        let lo = match lp2::minimise([0.0, 1.0], stage.planes(), bounds.0, bounds.1, &warm[..nw]) {
+        let lo = match lp2::minimise_in([0.0, 1.0], &planes, bounds.0, bounds.1, &warm[..nw]) {
             Outcome::Optimal { p, active } => {
-                warm_min = warm_codes(&stage, &active);
+                warm_min = warm_codes(&active);
                 if i == 0 {
                     first_active.1 = active;
                 }
