@@ -281,11 +281,14 @@ fn method(problem: &Problem) -> CoreMethod {
 pub fn solution(problem: &Problem) -> Result<Solution> {
     let mut projected = project(problem)?;
     let cs = constraints(&mut projected)?;
-    let mut x_max = Vec::new();
-    projected
-        .timings
-        .time("mvc", || max_velocity_curve(&cs, &mut PolygonBuilder::new(), &mut x_max))
-        .map_err(space_error)?;
+    // The maximum velocity curve by the polygons (eq. 14), for the result's
+    // `mvc`, timed as its own stage; an empty polygon is an error that names
+    // the clashing limits.
+    let polygon_mvc = |timings: &mut Timings| -> Result<Vec<f64>> {
+        let mut x_max = Vec::new();
+        timings.time("mvc", || max_velocity_curve(&cs, &mut PolygonBuilder::new(), &mut x_max)).map_err(space_error)?;
+        Ok(x_max)
+    };
     let b = problem.boundary;
     let requested = method(problem);
     let first =
@@ -294,10 +297,12 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
     // the other is asked too. Where it finds a profile that passes the check
     // against every limit, that verified profile is the answer, and the
     // result says which solver failed where (`solver_note`); otherwise the
-    // requested solver's diagnosis stands (exit 3).
-    let (solved, solver_note) = match first {
-        Ok(s) => (s, None),
+    // requested solver's diagnosis stands (exit 3). An empty polygon is
+    // reported as such first, before either solver's diagnosis.
+    let (mut solved, solver_note, x_max) = match first {
+        Ok(s) => (s, None, None),
         Err(why) => {
+            let x_max = polygon_mvc(&mut projected.timings)?;
             let other = match requested {
                 CoreMethod::Extremals => CoreMethod::Reachability,
                 CoreMethod::Reachability => CoreMethod::Extremals,
@@ -313,11 +318,17 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
                     )
                     .to_lowercase();
                     eprintln!("warning: {note}");
-                    (s, Some(note))
+                    (s, Some(note), Some(x_max))
                 }
                 _ => return Err(InfeasibleError(why).into()),
             }
         }
+    };
+    // The extremals solver computes the same curve on its way (its own
+    // implementation, eq. 14): taken from it rather than computed twice.
+    let x_max = match x_max.or_else(|| solved.mvc_x.take()) {
+        Some(x) => x,
+        None => polygon_mvc(&mut projected.timings)?,
     };
     stalled(problem, &cs, &solved.profile)?;
     let coulomb = limit_spec(&projected).coulomb;

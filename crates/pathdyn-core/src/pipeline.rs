@@ -238,6 +238,12 @@ pub struct Solved {
     pub extremals: Vec<Extremal>,
     /// Per grid point, the row and side that is active, if any.
     pub active: Vec<Option<(usize, Side)>>,
+    /// The maximum velocity curve squared `x_L(s_i)` (eq. 14), `+inf` where
+    /// no row bounds the speed, where the solver computes it on its way
+    /// (extremals: `ExtremalSolution::mvc_x`); `None` for reachability, which
+    /// needs none. A caller that wants the curve takes this one instead of
+    /// computing it a second time.
+    pub mvc_x: Option<Vec<f64>>,
 }
 
 /// The time-optimal profile by the chosen method.
@@ -250,11 +256,23 @@ pub fn solve_profile(
     match method {
         Method::Extremals => {
             let s = crate::solve::extremals::solve(cs, start_speed, end_speed)?;
-            Ok(Solved { profile: s.profile, switch_points: s.switch_points, extremals: s.extremals, active: s.active })
+            Ok(Solved {
+                profile: s.profile,
+                switch_points: s.switch_points,
+                extremals: s.extremals,
+                active: s.active,
+                mvc_x: Some(s.mvc_x),
+            })
         }
         Method::Reachability => {
             let s = crate::solve::reachability::solve(cs, start_speed, end_speed)?;
-            Ok(Solved { profile: s.profile, switch_points: Vec::new(), extremals: Vec::new(), active: s.active })
+            Ok(Solved {
+                profile: s.profile,
+                switch_points: Vec::new(),
+                extremals: Vec::new(),
+                active: s.active,
+                mvc_x: None,
+            })
         }
     }
 }
