@@ -6,8 +6,9 @@
 //! of these with a few dozen half-planes. A general LP crate (simplex or
 //! interior point) would spend more time setting up one problem than this
 //! solver needs for the whole stage, and it would allocate; here one call is a
-//! few dozen dot products and allocates nothing: the caller owns the list of
-//! half-planes and reuses it.
+//! few dozen dot products and allocates nothing: the caller owns the
+//! half-planes, as a slice or as any [`Planes`] that computes them on demand
+//! (the reachability solver reads them from its constraint rows in place).
 //!
 //! # Method
 //!
