@@ -4,8 +4,8 @@
 //! problem -> robot + path -> joint path -> coefficients -> rows ->
 //! polygons / MVC -> solution -> motion.
 //!
-//! Each stage is also public on its own; [`solve`] runs them in order and
-//! times each one.
+//! Each stage is also public on its own; a caller runs them in order and
+//! times each one with [`Timings`].
 
 use crate::ik::{self, Derivatives, IkError, Task};
 use crate::path::{CartesianPath, CartesianSamples, JointPath, JointSamples, PathError};
