@@ -178,33 +178,83 @@ struct Cut {
     kmax: usize,
 }
 
+/// A row in u (`alpha != 0`) of one point, arranged for the u-interval pass:
+/// its u bounds at x are `(lo_u - (beta x + gamma)) / alpha` and
+/// `(hi_u - (beta x + gamma)) / alpha`, with the row's two bounds ordered so
+/// that `lo_u` gives the lower end for either sign of alpha (no branch).
+#[derive(Clone, Copy, Debug)]
+struct URow {
+    /// `1 / alpha`.
+    r: f64,
+    /// `beta`.
+    b: f64,
+    /// `gamma`.
+    g: f64,
+    /// The bound that gives the lower end of the u interval (`lo` for
+    /// `alpha > 0`, `hi` otherwise).
+    lo_u: f64,
+    /// The bound that gives the upper end.
+    hi_u: f64,
+}
+
+impl URow {
+    /// The row's u interval at x (rounded as `(bound - (beta x + gamma)) / alpha`).
+    #[inline(always)]
+    fn at(&self, x: f64) -> (f64, f64) {
+        let t = self.b * x + self.g;
+        ((self.lo_u - t) * self.r, (self.hi_u - t) * self.r)
+    }
+
+    /// Slope d(bound)/dx of both u bounds.
+    #[inline(always)]
+    fn slope(&self) -> f64 {
+        -self.b * self.r
+    }
+}
+
 /// Precomputed data of a solve.
 struct Work<'a> {
     cs: &'a ConstraintSet,
     m: usize,
     n: usize,
-    /// `1 / alpha` per row entry, NaN where alpha is 0 (a row in x only): a
-    /// NaN bound drops out of `f64::min` / `f64::max`, so the u-interval
-    /// pass needs no branch for such rows.
-    inva: Vec<f64>,
+    /// The rows arranged for the u-interval passes ([`URow`] by field with
+    /// the constraint set's beta and gamma, N m entries like its arrays). A
+    /// row in x only (`alpha = 0`) has a NaN `1 / alpha`: both its u bounds
+    /// are NaN, fail every comparison and drop out of every minimum and
+    /// maximum, with no branch; its band of x is in `xlo` / `xl` instead.
+    ur: Vec<f64>,
+    /// The bound giving the lower end of the u interval.
+    ulo: Vec<f64>,
+    /// The bound giving the upper end.
+    uhi: Vec<f64>,
     /// Smallest admissible x per point (0 unless the rows forbid slow motion).
     xlo: Vec<f64>,
     /// The MVC, largest admissible x per point.
     xl: Vec<f64>,
 }
 
-/// Side of the row that gives the lower end of the u interval.
-fn lower_side(inva: f64) -> Side {
-    if inva > 0.0 {
+/// The u interval at one x, with the positions (`i m + k`) of the rows
+/// giving its ends (NONE where no row bounds that end).
+#[derive(Clone, Copy, Debug)]
+struct UCut {
+    umin: f64,
+    umax: f64,
+    jmin: usize,
+    jmax: usize,
+}
+
+/// Side of the row (by its alpha) that gives the lower end of the u interval.
+fn lower_side(alpha: f64) -> Side {
+    if alpha > 0.0 {
         Side::Lower
     } else {
         Side::Upper
     }
 }
 
-/// Side of the row that gives the upper end of the u interval.
-fn upper_side(inva: f64) -> Side {
-    if inva > 0.0 {
+/// Side of the row (by its alpha) that gives the upper end of the u interval.
+fn upper_side(alpha: f64) -> Side {
+    if alpha > 0.0 {
         Side::Upper
     } else {
         Side::Lower
@@ -267,10 +317,79 @@ impl<'a> Work<'a> {
                 return Err(bad_input(format!("grid not finite and strictly increasing at index {i}")));
             }
         }
+        // Malformed rows anywhere are reported first (in storage order). A
+        // cheap screen, exact where it passes: `v - v` is 0 for finite v and
+        // NaN otherwise; `hi - lo >= 0` fails exactly for NaN bounds,
+        // `lo > hi`, `lo = +inf` and `hi = -inf`.
+        let rows = || cs.alpha.iter().zip(&cs.beta).zip(&cs.gamma).zip(&cs.lo).zip(&cs.hi);
+        let bad: usize = rows()
+            .map(|((((&a, &b), &g), &lo), &hi)| usize::from(!(((a - a) + (b - b) + (g - g) == 0.0) & (hi - lo >= 0.0))))
+            .sum();
+        if bad > 0 {
+            Self::first_malformed(cs)?;
+        }
+        // The rows for the u-interval passes, each array in one pass.
+        let ur: Vec<f64> = cs.alpha.iter().map(|&a| if a == 0.0 { f64::NAN } else { 1.0 / a }).collect();
+        let pick = |first: &'a [f64], second: &'a [f64]| -> Vec<f64> {
+            cs.alpha.iter().zip(first.iter().zip(second)).map(|(&a, (&p, &q))| if a > 0.0 { p } else { q }).collect()
+        };
+        let (ulo, uhi) = (pick(&cs.lo, &cs.hi), pick(&cs.hi, &cs.lo));
+        // The band of x of the rows in x only, per point; the first row that
+        // depends on neither u nor x and is violated (reported point by
+        // point below, before that point's other errors).
+        let mut xlo = vec![0.0; n];
+        let mut xl = vec![f64::INFINITY; n];
+        let mut constant_bad: Option<(usize, usize, Side)> = None;
+        for i in 0..n {
+            let r = i * m..(i + 1) * m;
+            let (al, be, ga, lo_, hi_) =
+                (&cs.alpha[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()], &cs.lo[r.clone()], &cs.hi[r]);
+            let (mut xa, mut xb) = (0.0f64, f64::INFINITY);
+            for k in 0..m {
+                if al[k] != 0.0 {
+                    continue;
+                }
+                let (b, g, lo, hi) = (be[k], ga[k], lo_[k], hi_[k]);
+                if b != 0.0 {
+                    let (l, h) = if b > 0.0 { ((lo - g) / b, (hi - g) / b) } else { ((hi - g) / b, (lo - g) / b) };
+                    if l > xa {
+                        xa = l;
+                    }
+                    if h < xb {
+                        xb = h;
+                    }
+                } else if (g < lo || g > hi) && constant_bad.is_none() {
+                    constant_bad = Some((i, k, if g < lo { Side::Lower } else { Side::Upper }));
+                }
+            }
+            xlo[i] = xa;
+            xl[i] = xb;
+        }
+        let mut w = Work { cs, m, n, ur, ulo, uhi, xlo, xl };
+        for i in 0..n {
+            if let Some((p, k, side)) = constant_bad {
+                if p == i {
+                    return Err(fail(
+                        cs,
+                        i,
+                        Some((k, side)),
+                        "a row that does not depend on u or x is violated".into(),
+                    ));
+                }
+            }
+            let (lo, hi) = w.mvc_point(i)?;
+            w.xlo[i] = lo;
+            w.xl[i] = hi;
+        }
+        Ok(w)
+    }
+
+    /// The first malformed row entry (non-finite coefficient, NaN bound, or
+    /// lower bound above upper), in storage order.
+    fn first_malformed(cs: &ConstraintSet) -> Result<(), Infeasible> {
+        let m = cs.m();
         let all = cs.alpha.iter().zip(&cs.beta).zip(&cs.gamma).zip(&cs.lo).zip(&cs.hi).enumerate();
         for (o, ((((&a, &b), &g), &lo), &hi)) in all {
-            // a, b, g all finite exactly when this sum of zeros is 0; `lo <
-            // inf` and `hi > -inf` also fail for NaN bounds.
             let ok = (a * 0.0 + b * 0.0 + g * 0.0 == 0.0) & (lo < f64::INFINITY) & (hi > f64::NEG_INFINITY);
             if !ok {
                 let (i, k) = (o / m, o % m);
@@ -281,164 +400,183 @@ impl<'a> Work<'a> {
                 return Err(fail(cs, i, Some((k, Side::Lower)), "row has lower bound above upper bound".into()));
             }
         }
-        let inva = cs.alpha.iter().map(|&a| if a == 0.0 { f64::NAN } else { 1.0 / a }).collect();
-        let mut w = Work { cs, m, n, inva, xlo: vec![0.0; n], xl: vec![0.0; n] };
-        for i in 0..n {
-            let (lo, hi) = w.mvc_point(i)?;
-            w.xlo[i] = lo;
-            w.xl[i] = hi;
-        }
-        Ok(w)
+        Ok(())
     }
 
-    /// The rows of point i: `(1 / alpha, beta, gamma, lo, hi)`, m entries each.
-    #[inline]
-    fn point(&self, i: usize) -> (&[f64], &[f64], &[f64], &[f64], &[f64]) {
-        let r = i * self.m..(i + 1) * self.m;
+    /// The rows in u of point i and the position of the first.
+    #[inline(always)]
+    fn urows_of(&self, i: usize) -> (impl Iterator<Item = URow> + '_, usize) {
+        let (a, e) = (i * self.m, (i + 1) * self.m);
         let cs = self.cs;
-        (&self.inva[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()], &cs.lo[r.clone()], &cs.hi[r])
+        let rows =
+            self.ur[a..e].iter().zip(&cs.beta[a..e]).zip(&cs.gamma[a..e]).zip(&self.ulo[a..e]).zip(&self.uhi[a..e]);
+        (rows.map(|((((&r, &b), &g), &lo_u), &hi_u)| URow { r, b, g, lo_u, hi_u }), a)
     }
 
-    /// The u interval at point i and x: one pass over the rows. A row in x
-    /// only has a NaN `1 / alpha`: both its bounds are NaN and fail every
-    /// comparison, so it drops out without a branch of its own.
+    /// The row in u at position j.
+    #[inline(always)]
+    fn urow(&self, j: usize) -> URow {
+        URow { r: self.ur[j], b: self.cs.beta[j], g: self.cs.gamma[j], lo_u: self.ulo[j], hi_u: self.uhi[j] }
+    }
+
+    /// The u interval at point i and x with the positions of its end rows:
+    /// one pass over the rows.
     #[inline]
-    fn cut(&self, i: usize, x: f64) -> Cut {
-        let (r, b, g, lo, hi) = self.point(i);
-        let mut c = Cut { umin: f64::NEG_INFINITY, umax: f64::INFINITY, kmin: NONE, kmax: NONE };
-        let rows = r.iter().zip(b).zip(g).zip(lo).zip(hi).enumerate();
-        for (k, ((((&rk, &bk), &gk), &lk), &hk)) in rows {
-            let t = bk * x + gk;
-            let l = (lk - t) * rk;
-            let h = (hk - t) * rk;
-            let (a1, a2) = if rk > 0.0 { (l, h) } else { (h, l) };
-            if a1 > c.umin {
-                c.umin = a1;
-                c.kmin = k;
+    fn ucut(&self, i: usize, x: f64) -> UCut {
+        let (rows, base) = self.urows_of(i);
+        let mut c = UCut { umin: f64::NEG_INFINITY, umax: f64::INFINITY, jmin: NONE, jmax: NONE };
+        for (j, row) in rows.enumerate() {
+            let (l, h) = row.at(x);
+            if l > c.umin {
+                c.umin = l;
+                c.jmin = base + j;
             }
-            if a2 < c.umax {
-                c.umax = a2;
-                c.kmax = k;
+            if h < c.umax {
+                c.umax = h;
+                c.jmax = base + j;
             }
         }
         c
     }
 
-    /// `(u_min, u_max)` at point i and x without the rows: a branch-free pass
-    /// (rows in x only carry a NaN `1 / alpha` and drop out of min/max).
+    /// The row (index into `tags`) of a position `i m + k`.
+    #[inline]
+    fn key(&self, j: usize) -> usize {
+        if j == NONE {
+            NONE
+        } else {
+            j % self.m
+        }
+    }
+
+    /// The u interval at point i and x, with the rows that give its ends.
+    fn cut(&self, i: usize, x: f64) -> Cut {
+        let c = self.ucut(i, x);
+        Cut { umin: c.umin, umax: c.umax, kmin: self.key(c.jmin), kmax: self.key(c.jmax) }
+    }
+
+    /// `(u_min, u_max)` at point i and x without the rows: a branch-free
+    /// pass over the rows (a NaN bound, from a row in x only at an infinite
+    /// x, fails every comparison and drops out).
     #[inline]
     fn cut_values(&self, i: usize, x: f64) -> (f64, f64) {
-        let (r, b, g, lo, hi) = self.point(i);
+        let (rows, _) = self.urows_of(i);
         let (mut umin, mut umax) = (f64::NEG_INFINITY, f64::INFINITY);
-        for ((((&rk, &bk), &gk), &lk), &hk) in r.iter().zip(b).zip(g).zip(lo).zip(hi) {
-            let t = bk * x + gk;
-            let l = (lk - t) * rk;
-            let h = (hk - t) * rk;
-            umin = umin.max(l.min(h));
-            umax = umax.min(l.max(h));
+        for row in rows {
+            let (l, h) = row.at(x);
+            umin = if l > umin { l } else { umin };
+            umax = if h < umax { h } else { umax };
         }
         (umin, umax)
     }
 
-    /// Slope d(bound)/dx of row k's u bound at point i.
-    fn slope(&self, i: usize, k: usize) -> f64 {
-        let o = i * self.m + k;
-        -self.cs.beta[o] * self.inva[o]
+    /// The band `[xa, xb]` of the rows in x only at point i, with the rows
+    /// giving its ends (for error messages; [`Work::new`] computes the band
+    /// itself in its pass over the rows).
+    fn x_band(&self, i: usize) -> (f64, f64, usize, Side, usize) {
+        let cs = self.cs;
+        let (mut xa, mut xb) = (0.0f64, f64::INFINITY);
+        let (mut ka, mut kb, mut side_a) = (NONE, NONE, Side::Lower);
+        let r = cs.rows(i);
+        for k in 0..self.m {
+            let (a, b, g, lo, hi) = (r.alpha[k], r.beta[k], r.gamma[k], r.lo[k], r.hi[k]);
+            if a != 0.0 || b == 0.0 {
+                continue;
+            }
+            let (l, h, ls) = if b > 0.0 {
+                ((lo - g) / b, (hi - g) / b, Side::Lower)
+            } else {
+                ((hi - g) / b, (lo - g) / b, Side::Upper)
+            };
+            if l > xa {
+                xa = l;
+                ka = k;
+                side_a = ls;
+            }
+            if h < xb {
+                xb = h;
+                kb = k;
+            }
+        }
+        (xa, xb, ka, side_a, kb)
     }
 
     /// `[x_lo, x_L]` at point i: the admissible x (a non-empty u interval).
-    /// Rows in x only give a band directly; for the others
-    /// `f(x) = u_max(x) - u_min(x)` is concave piecewise linear and Newton's
-    /// method from outside its root lands on the exact vertex (every line of
-    /// a concave PL function lies above it, so each step stays outside the
-    /// admissible set and picks a new line).
+    /// Rows in x only give a band directly (computed in [`Work::new`]); for
+    /// the others `f(x) = u_max(x) - u_min(x)` is concave piecewise linear
+    /// and Newton's method from outside its root lands on the exact vertex
+    /// (every line of a concave PL function lies above it, so each step
+    /// stays outside the admissible set and picks a new line).
     fn mvc_point(&self, i: usize) -> Result<(f64, f64), Infeasible> {
         let cs = self.cs;
-        let mut xa = 0.0f64;
-        let mut xb = f64::INFINITY;
-        let (mut ka, mut kb) = (NONE, NONE);
-        let mut side_a = Side::Lower;
-        // Asymptotic lines of u_max (least slope, then least intercept) and u_min.
-        let (mut su, mut pu, mut sl, mut pl) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
-        // The u interval at x = 0 (the intercepts), to spare a pass below.
-        let (mut umin0, mut umax0) = (f64::NEG_INFINITY, f64::INFINITY);
-        let (ri, bi, gi, loi, hii) = self.point(i);
-        for (k, ((((&r, &b), &g), &lo), &hi)) in ri.iter().zip(bi).zip(gi).zip(loi).zip(hii).enumerate() {
-            if r.is_nan() {
-                if b == 0.0 {
-                    if g < lo || g > hi {
-                        let side = if g < lo { Side::Lower } else { Side::Upper };
-                        return Err(fail(
-                            cs,
-                            i,
-                            Some((k, side)),
-                            "a row that does not depend on u or x is violated".into(),
-                        ));
-                    }
-                    continue;
-                }
-                let (l, h, ls) = if b > 0.0 {
-                    ((lo - g) / b, (hi - g) / b, Side::Lower)
-                } else {
-                    ((hi - g) / b, (lo - g) / b, Side::Upper)
-                };
-                if l > xa {
-                    xa = l;
-                    ka = k;
-                    side_a = ls;
-                }
-                if h < xb {
-                    xb = h;
-                    kb = k;
-                }
-                continue;
-            }
-            let q = -b * r;
-            let l = (lo - g) * r;
-            let h = (hi - g) * r;
-            let (pl_k, pu_k) = if r > 0.0 { (l, h) } else { (h, l) };
-            // Plain comparisons: the bounds are never NaN here (finite
-            // coefficients, lo < inf, hi > -inf), so f64::max's NaN handling
-            // is dead weight in this loop.
-            if pl_k > umin0 {
-                umin0 = pl_k;
-            }
-            if pu_k < umax0 {
-                umax0 = pu_k;
-            }
-            if pu_k.is_finite() && (q < su || (q == su && pu_k < pu)) {
-                su = q;
-                pu = pu_k;
-            }
-            if pl_k.is_finite() && (q > sl || (q == sl && pl_k > pl)) {
-                sl = q;
-                pl = pl_k;
-            }
-        }
-        let xb_side = |k: usize| -> Side {
-            let o = i * self.m + k;
-            if cs.beta[o] > 0.0 {
-                Side::Upper
-            } else {
-                Side::Lower
-            }
-        };
+        let (xa, xb) = (self.xlo[i], self.xl[i]);
         if xa > xb {
+            let (_, _, ka, side_a, kb) = self.x_band(i);
+            let xb_side = |k: usize| -> Side {
+                if cs.beta[i * self.m + k] > 0.0 {
+                    Side::Upper
+                } else {
+                    Side::Lower
+                }
+            };
             let row = if kb != NONE { Some((kb, xb_side(kb))) } else { Some((ka, side_a)) };
             return Err(fail(cs, i, row, "no speed x >= 0 satisfies the speed rows".into()));
         }
+        let (rows, base) = self.urows_of(i);
         let f = |x: f64| {
-            let c = self.cut(i, x);
-            (c.umax - c.umin, c)
+            let (umin, umax) = self.cut_values(i, x);
+            umax - umin
         };
         let empty = |x: f64| -> Infeasible {
             let c = self.cut(i, x);
             let row = self.closing_of(i, x, &c);
             fail(cs, i, row, format!("no acceleration satisfies all limits at any speed (checked from sd^2 = {x:.6e})"))
         };
-        // Upper end.
+        // Upper end: Newton from the top of the band where it is bounded,
+        // else from where the asymptotes of u_max and u_min cross.
         let mut x = xb;
-        if !x.is_finite() {
+        let (mut umin0, mut umax0) = (f64::NEG_INFINITY, f64::INFINITY);
+        let mut first = None;
+        if x.is_finite() {
+            // One pass: the cut at the top of the band (Newton's first step)
+            // and the u interval at x = 0.
+            let mut c = UCut { umin: f64::NEG_INFINITY, umax: f64::INFINITY, jmin: NONE, jmax: NONE };
+            for (j, row) in rows.enumerate() {
+                let (l, h) = row.at(x);
+                if l > c.umin {
+                    c.umin = l;
+                    c.jmin = base + j;
+                }
+                if h < c.umax {
+                    c.umax = h;
+                    c.jmax = base + j;
+                }
+                let (l0, h0) = row.at(0.0);
+                umin0 = if l0 > umin0 { l0 } else { umin0 };
+                umax0 = if h0 < umax0 { h0 } else { umax0 };
+            }
+            first = Some(c);
+        } else {
+            // Asymptotic lines of u_max (least slope, then least intercept) and u_min.
+            let (mut su, mut pu, mut sl, mut pl) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+            for row in rows {
+                let q = row.slope();
+                let (pl_k, pu_k) = ((row.lo_u - row.g) * row.r, (row.hi_u - row.g) * row.r);
+                if pl_k > umin0 {
+                    umin0 = pl_k;
+                }
+                if pu_k < umax0 {
+                    umax0 = pu_k;
+                }
+                if pu_k.is_finite() && (q < su || (q == su && pu_k < pu)) {
+                    su = q;
+                    pu = pu_k;
+                }
+                if pl_k.is_finite() && (q > sl || (q == sl && pl_k > pl)) {
+                    sl = q;
+                    pl = pl_k;
+                }
+            }
             if !(su.is_finite() && sl.is_finite()) {
                 // u is unbounded on one side: any x in the band.
                 return Ok((xa, xb));
@@ -447,9 +585,12 @@ impl<'a> Work<'a> {
             let d0 = pu - pl;
             if sigma > 0.0 || (sigma == 0.0 && d0 >= 0.0) {
                 // f is non-decreasing and ends >= 0: the speed is unlimited.
-                let (fa, _) = f(xa);
-                let lo =
-                    if fa >= 0.0 { xa } else { self.newton(i, xa, f64::INFINITY, true).ok_or_else(|| empty(xa))? };
+                let fa = f(xa);
+                let lo = if fa >= 0.0 {
+                    xa
+                } else {
+                    self.newton(i, xa, f64::INFINITY, true, None).ok_or_else(|| empty(xa))?
+                };
                 return Ok((lo, f64::INFINITY));
             }
             if sigma >= 0.0 {
@@ -460,29 +601,30 @@ impl<'a> Work<'a> {
                 return Err(empty(xa));
             }
         }
-        let hi = self.newton(i, x, xa, false).ok_or_else(|| empty(xa))?;
-        let fa = if xa == 0.0 { umax0 - umin0 } else { f(xa).0 };
-        let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, hi, true).ok_or_else(|| empty(xa))? };
+        let hi = self.newton(i, x, xa, false, first).ok_or_else(|| empty(xa))?;
+        let fa = if xa == 0.0 { umax0 - umin0 } else { f(xa) };
+        let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, hi, true, None).ok_or_else(|| empty(xa))? };
         Ok((lo, hi))
     }
 
     /// Newton on `f = u_max - u_min` at point i from `x` towards `stop`
     /// (leftwards if `rising` is false): the first x with `f >= 0`, or None
-    /// if there is none before `stop`.
-    fn newton(&self, i: usize, mut x: f64, stop: f64, rising: bool) -> Option<f64> {
+    /// if there is none before `stop`. `first` is the cut at `x` where the
+    /// caller has it already.
+    fn newton(&self, i: usize, mut x: f64, stop: f64, rising: bool, mut first: Option<UCut>) -> Option<f64> {
         // A concave PL function with p lines has at most p vertices; each step
         // passes at least one of them.
         let max_iter = 2 * self.m + 8;
         for _ in 0..max_iter {
-            let c = self.cut(i, x);
+            let c = first.take().unwrap_or_else(|| self.ucut(i, x));
             let fx = c.umax - c.umin;
             if fx >= 0.0 {
                 return Some(x);
             }
-            if c.kmin == NONE || c.kmax == NONE {
+            if c.jmin == NONE || c.jmax == NONE {
                 return Some(x);
             }
-            let sigma = self.slope(i, c.kmax) - self.slope(i, c.kmin);
+            let sigma = self.urow(c.jmax).slope() - self.urow(c.jmin).slope();
             if (rising && sigma <= 0.0) || (!rising && sigma >= 0.0) {
                 return None;
             }
@@ -498,8 +640,8 @@ impl<'a> Work<'a> {
             }
             if (!rising && x1 < stop) || (rising && x1 > stop) {
                 // The line through the active pieces lies above f: no root in range.
-                let cs = self.cut(i, stop);
-                return if cs.umax - cs.umin >= 0.0 { Some(stop) } else { None };
+                let (umin, umax) = self.cut_values(i, stop);
+                return if umax - umin >= 0.0 { Some(stop) } else { None };
             }
             x = x1;
         }
@@ -514,7 +656,7 @@ impl<'a> Work<'a> {
         let cs = self.cs;
         let o = i * self.m;
         for k in 0..self.m {
-            if self.inva[o + k].is_nan() {
+            if cs.alpha[o + k] == 0.0 {
                 let v = cs.beta[o + k] * x + cs.gamma[o + k];
                 if v > cs.hi[o + k] {
                     return Some((k, Side::Upper));
@@ -527,13 +669,13 @@ impl<'a> Work<'a> {
         let push = |k: usize| (cs.beta[o + k] * x + cs.gamma[o + k]).abs();
         match (c.kmin, c.kmax) {
             (NONE, NONE) => None,
-            (k, NONE) => Some((k, lower_side(self.inva[o + k]))),
-            (NONE, k) => Some((k, upper_side(self.inva[o + k]))),
+            (k, NONE) => Some((k, lower_side(cs.alpha[o + k]))),
+            (NONE, k) => Some((k, upper_side(cs.alpha[o + k]))),
             (a, b) => {
                 if push(b) >= push(a) {
-                    Some((b, upper_side(self.inva[o + b])))
+                    Some((b, upper_side(cs.alpha[o + b])))
                 } else {
-                    Some((a, lower_side(self.inva[o + a])))
+                    Some((a, lower_side(cs.alpha[o + a])))
                 }
             }
         }
@@ -679,7 +821,7 @@ impl<'a> Work<'a> {
         }
         let o = k * m;
         for r in 0..m {
-            if self.inva[o + r].is_nan() {
+            if cs.alpha[o + r] == 0.0 {
                 let o = k * m + r;
                 let v = cs.beta[o] * xk + cs.gamma[o];
                 let tight = (cs.hi[o] - v).min(v - cs.lo[o]) <= ACTIVE_REL * v.abs().max(cs.gamma[o].abs());
@@ -761,15 +903,16 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
     // 4. Check every step under the discrete reading; repair by lowering x
     //    (backward, so that a lowered x_i is checked again in step i-1).
     let mut active = vec![None; n];
+    let mut near = vec![0.0; cs.m()];
     let u_of = |x: &[f64], i: usize| (x[i + 1] - x[i]) / (s[i + 1] - s[i]);
     // The rounding error of u_i = (x_{i+1} - x_i) / ds: a few ulps of the
     // x's, divided by ds. On fine grids (ds ~ 1e-5) it is far above
     // REPAIR_REL relative to the rows, and must not count as a violation.
     let u_err = |x: &[f64], i: usize| U_ROUND_ULPS * f64::EPSILON * (x[i].abs() + x[i + 1].abs()) / (s[i + 1] - s[i]);
-    let last = scan(cs, n - 1, u_of(&x, n - 2), u_err(&x, n - 2), x[n - 1]);
+    let last = scan(cs, n - 1, u_of(&x, n - 2), u_err(&x, n - 2), x[n - 1], &mut near);
     active[n - 1] = last.active;
     for i in (0..n - 1).rev() {
-        let mut sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
+        let mut sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i], &mut near);
         let mut excess = sc.excess;
         if i + 2 == n {
             excess = excess.max(last.excess);
@@ -793,12 +936,30 @@ pub fn solve(cs: &ConstraintSet, start_speed: f64, end_speed: f64) -> Result<Ext
                 ));
             }
             x[i] = xb.min(x[i]).max(xa);
-            sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i]);
+            sc = scan(cs, i, u_of(&x, i), u_err(&x, i), x[i], &mut near);
         }
         active[i] = sc.active;
     }
     switch_points.sort_by(|a, b| a.s.total_cmp(&b.s));
     Ok(ExtremalSolution { profile: Profile { s: s.clone(), x }, mvc_x: w.xl, switch_points, extremals, active })
+}
+
+/// One curve of the field: an optional first vertex, the vertices `(s, x)`,
+/// an optional last one (each vector allocated once, at its size).
+fn curve(kind: ExtremalKind, head: Option<(f64, f64)>, s: &[f64], x: &[f64], tail: Option<(f64, f64)>) -> Extremal {
+    let len = s.len() + usize::from(head.is_some()) + usize::from(tail.is_some());
+    let (mut cs, mut cx) = (Vec::with_capacity(len), Vec::with_capacity(len));
+    if let Some((a, b)) = head {
+        cs.push(a);
+        cx.push(b);
+    }
+    cs.extend_from_slice(s);
+    cx.extend_from_slice(x);
+    if let Some((a, b)) = tail {
+        cs.push(a);
+        cx.push(b);
+    }
+    Extremal { kind, s: cs, x: cx }
 }
 
 /// Steps 2 and 3 of the construction (see the module docs): the profile
@@ -820,7 +981,8 @@ fn extremal_curves(
     // 2. Min-extremal from the end, backward until it reaches the MVC.
     x[n - 1] = x1;
     let mut bend_from = 0usize;
-    let mut end_curve = Extremal { kind: ExtremalKind::Min, s: vec![s[n - 1]], x: vec![x1] };
+    // The end curve is x[first..] once it is integrated.
+    let mut first = n - 1;
     {
         let mut k = n - 1;
         while k > 0 {
@@ -840,8 +1002,7 @@ fn extremal_curves(
                 }
                 Ok(xi) => {
                     x[i] = xi;
-                    end_curve.s.push(s[i]);
-                    end_curve.x.push(xi);
+                    first = i;
                     if xi >= w.xl[i] * (1.0 - ON_MVC_REL) {
                         bend_from = i;
                         break;
@@ -851,9 +1012,7 @@ fn extremal_curves(
             k -= 1;
         }
     }
-    end_curve.s.reverse();
-    end_curve.x.reverse();
-    extremals.push(end_curve);
+    extremals.push(curve(ExtremalKind::Min, None, &s[first..], &x[first..], None));
 
     // 3. Max-extremals forward, switching points, min-extremals backward.
     if bend_from == 0 && x0 > x[0] * (1.0 + ON_MVC_REL) {
@@ -871,7 +1030,8 @@ fn extremal_curves(
     x[0] = x0;
     let mut i0 = 0usize;
     'outer: loop {
-        let mut cur = Extremal { kind: ExtremalKind::Max, s: vec![s[i0]], x: vec![x[i0]] };
+        // The max-extremal is x[i0..=j] as it is integrated (and the point
+        // where it meets the end curve).
         let mut j = i0;
         let blocked;
         loop {
@@ -880,9 +1040,8 @@ fn extremal_curves(
             let d = s[j + 1] - s[j];
             let mut xn = xj + d * umax;
             if j + 1 >= bend_from && xn >= x[j + 1] {
-                cur.s.push(s[j + 1]);
-                cur.x.push(xn.min(w.xl[j + 1]));
-                extremals.push(cur);
+                let meet = (s[j + 1], xn.min(w.xl[j + 1]));
+                extremals.push(curve(ExtremalKind::Max, None, &s[i0..=j], &x[i0..=j], Some(meet)));
                 break 'outer;
             }
             if xn > w.xl[j + 1] {
@@ -902,7 +1061,7 @@ fn extremal_curves(
             }
             if xn < w.xlo[j + 1] {
                 let c = w.cut(j, xj);
-                let row = if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[j * w.m + c.kmax]))) };
+                let row = if c.kmax == NONE { None } else { Some((c.kmax, upper_side(cs.alpha[j * w.m + c.kmax]))) };
                 return Err(fail(
                     cs,
                     j + 1,
@@ -912,14 +1071,11 @@ fn extremal_curves(
             }
             j += 1;
             x[j] = xn;
-            cur.s.push(s[j]);
-            cur.x.push(xn);
             if j == n - 1 {
                 // The end curve was not met: the end speed is out of reach.
-                extremals.push(cur);
                 let c = w.cut(j - 1, x[j - 1]);
                 let row =
-                    if c.kmax == NONE { None } else { Some((c.kmax, upper_side(w.inva[(j - 1) * w.m + c.kmax]))) };
+                    if c.kmax == NONE { None } else { Some((c.kmax, upper_side(cs.alpha[(j - 1) * w.m + c.kmax]))) };
                 return Err(fail(
                     cs,
                     n - 1,
@@ -933,7 +1089,7 @@ fn extremal_curves(
                 ));
             }
         }
-        extremals.push(cur);
+        extremals.push(curve(ExtremalKind::Max, None, &s[i0..=blocked], &x[i0..=blocked], None));
         // Search the MVC ahead for the first point that is not a sink.
         let mut sw = NONE;
         let mut k = blocked + 1;
@@ -954,7 +1110,8 @@ fn extremal_curves(
         }
         switch_points.push(SwitchPoint { s: s[sw], kind: w.classify(sw) });
         // Min-extremal backward from the switching point until it meets the profile.
-        let mut bk = Extremal { kind: ExtremalKind::Min, s: vec![s[sw]], x: vec![w.xl[sw]] };
+        // The min-extremal is its meeting point with the profile, then
+        // x[i + 1..=sw] as it is integrated.
         x[sw] = w.xl[sw];
         let mut k = sw;
         loop {
@@ -986,9 +1143,14 @@ fn extremal_curves(
                     ));
                 }
                 Ok(xi) => {
-                    bk.s.push(s[i]);
-                    bk.x.push(xi);
                     if xi >= x[i] {
+                        extremals.push(curve(
+                            ExtremalKind::Min,
+                            Some((s[i], xi)),
+                            &s[i + 1..=sw],
+                            &x[i + 1..=sw],
+                            None,
+                        ));
                         break;
                     }
                     x[i] = xi;
@@ -996,9 +1158,6 @@ fn extremal_curves(
                 }
             }
         }
-        bk.s.reverse();
-        bk.x.reverse();
-        extremals.push(bk);
         i0 = sw;
     }
 
@@ -1160,50 +1319,77 @@ struct Scan {
 /// Check and find the active row of point p at `(u, x)` in one pass. Bounds
 /// are compared exactly first; the relative measures (a division) are formed
 /// only for the few rows at or over a bound.
-fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64) -> Scan {
+///
+/// `near` is scratch of m entries. A first, branch-free pass marks the rows
+/// that the exact test below does not skip (`near <= 0` or NaN), with the same
+/// arithmetic, so that the second pass visits only those.
+fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64, near: &mut [f64]) -> Scan {
     let m = cs.m();
     let r = p * m..(p + 1) * m;
     let (a, b, g) = (&cs.alpha[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()]);
     let (lo, hi) = (&cs.lo[r.clone()], &cs.hi[r]);
+    let near = &mut near[..m];
+    for k in 0..m {
+        let (ta, tb, tg) = (a[k] * u, b[k] * x, g[k]);
+        let v = ta + tb + tg;
+        let (du, dl) = (hi[k] - v, v - lo[k]);
+        let up = du <= dl;
+        let gap = if up { du } else { dl };
+        let bound = if up { hi[k] } else { lo[k] };
+        // `gap - tol > 0` exactly when `gap > tol` (also for infinities; NaN
+        // fails both).
+        near[k] = gap - (ACTIVE_REL * (ta.abs() + tb.abs() + tg.abs() + bound.abs()) + a[k].abs() * u_err);
+    }
     let mut out = Scan { excess: 0.0, worst: None, active: None };
     let mut best = f64::INFINITY;
-    for (k, ((((&ak, &bk), &gk), &lk), &hk)) in a.iter().zip(b).zip(g).zip(lo).zip(hi).enumerate() {
-        let (ta, tb, tg) = (ak * u, bk * x, gk);
-        let v = ta + tb + tg;
-        let (du, dl) = (hk - v, v - lk);
-        let (gap, side, bound) = if du <= dl { (du, Side::Upper, hk) } else { (dl, Side::Lower, lk) };
-        // Most rows are well inside. The rounded sum of the terms' sizes is
-        // at least their maximum `sc` below, so a gap above ACTIVE_REL times
-        // the sum passes neither test below: skip the exact scale (NaN-aware
-        // maxima) for those rows. A NaN or infinite term fails this test and
-        // goes the exact way.
-        if gap > ACTIVE_REL * (ta.abs() + tb.abs() + tg.abs() + bound.abs()) + ak.abs() * u_err {
+    for (c, chunk) in near.chunks(4).enumerate() {
+        // Most points have no row near a bound in a group of four.
+        if chunk.iter().all(|&d| d > 0.0) {
             continue;
         }
-        if !bound.is_finite() {
-            continue;
-        }
-        // What the rounding of u can move the row by is slack in the row's
-        // own units, not part of its scale: |alpha| u_err is ~1e-10 at
-        // ds = 1e-5, far above REPAIR_REL of the scale, and an exact
-        // max-extremal step flagged by it would be "repaired" by a lift that
-        // the step before must follow, and so on back along the curve.
-        let scale = ta.abs().max(tb.abs()).max(tg.abs());
-        let sc = scale.max(bound.abs());
-        let slack = ak.abs() * u_err;
-        let over = -gap - slack;
-        if over > 0.0 {
-            let e = if sc > 0.0 { over / sc } else { f64::INFINITY };
-            if e > out.excess {
-                out.excess = e;
-                out.worst = Some((k, side));
+        for (kk, &d) in chunk.iter().enumerate() {
+            if d > 0.0 {
+                continue;
             }
-        }
-        if gap <= ACTIVE_REL * sc + slack {
-            let rel = if sc > 0.0 { (gap - slack).max(0.0) / sc } else { 0.0 };
-            if rel < best {
-                best = rel;
-                out.active = Some((k, side));
+            let k = 4 * c + kk;
+            let (ak, bk, gk, lk, hk) = (a[k], b[k], g[k], lo[k], hi[k]);
+            let (ta, tb, tg) = (ak * u, bk * x, gk);
+            let v = ta + tb + tg;
+            let (du, dl) = (hk - v, v - lk);
+            let (gap, side, bound) = if du <= dl { (du, Side::Upper, hk) } else { (dl, Side::Lower, lk) };
+            // Most rows are well inside. The rounded sum of the terms' sizes is
+            // at least their maximum `sc` below, so a gap above ACTIVE_REL times
+            // the sum passes neither test below: skip the exact scale (NaN-aware
+            // maxima) for those rows. A NaN or infinite term fails this test and
+            // goes the exact way.
+            if gap > ACTIVE_REL * (ta.abs() + tb.abs() + tg.abs() + bound.abs()) + ak.abs() * u_err {
+                continue;
+            }
+            if !bound.is_finite() {
+                continue;
+            }
+            // What the rounding of u can move the row by is slack in the row's
+            // own units, not part of its scale: |alpha| u_err is ~1e-10 at
+            // ds = 1e-5, far above REPAIR_REL of the scale, and an exact
+            // max-extremal step flagged by it would be "repaired" by a lift that
+            // the step before must follow, and so on back along the curve.
+            let scale = ta.abs().max(tb.abs()).max(tg.abs());
+            let sc = scale.max(bound.abs());
+            let slack = ak.abs() * u_err;
+            let over = -gap - slack;
+            if over > 0.0 {
+                let e = if sc > 0.0 { over / sc } else { f64::INFINITY };
+                if e > out.excess {
+                    out.excess = e;
+                    out.worst = Some((k, side));
+                }
+            }
+            if gap <= ACTIVE_REL * sc + slack {
+                let rel = if sc > 0.0 { (gap - slack).max(0.0) / sc } else { 0.0 };
+                if rel < best {
+                    best = rel;
+                    out.active = Some((k, side));
+                }
             }
         }
     }
