@@ -61,7 +61,7 @@
 //! N (the switching point search only moves forward).
 
 use crate::solve::profile::{Infeasible, Profile, SwitchKind, SwitchPoint};
-use crate::space::constraints::{ConstraintSet, Side};
+use crate::space::constraints::{ConstraintSet, Rows, Side};
 
 /// Relative gap below which a curve's point counts as lying on the MVC. The
 /// exact backward step and the MVC's Newton solve both end on the same vertex
@@ -178,31 +178,38 @@ struct Cut {
     kmax: usize,
 }
 
-/// A row in u (`alpha != 0`) of one point, arranged for the u-interval pass:
-/// its u bounds at x are `(lo_u - (beta x + gamma)) / alpha` and
-/// `(hi_u - (beta x + gamma)) / alpha`, with the row's two bounds ordered so
-/// that `lo_u` gives the lower end for either sign of alpha (no branch).
+/// One row of one point for the u-interval passes: its u bounds at x are
+/// `(lo - (beta x + gamma)) / alpha` and `(hi - (beta x + gamma)) / alpha`,
+/// the lower end the smaller of the two for either sign of alpha (no
+/// branch on the sign).
 #[derive(Clone, Copy, Debug)]
 struct URow {
-    /// `1 / alpha`.
+    /// `1 / alpha` (NaN for a row in x only).
     r: f64,
     /// `beta`.
     b: f64,
     /// `gamma`.
     g: f64,
-    /// The bound that gives the lower end of the u interval (`lo` for
-    /// `alpha > 0`, `hi` otherwise).
-    lo_u: f64,
-    /// The bound that gives the upper end.
-    hi_u: f64,
+    /// Lower bound of the row.
+    lo: f64,
+    /// Upper bound of the row.
+    hi: f64,
 }
 
 impl URow {
-    /// The row's u interval at x (rounded as `(bound - (beta x + gamma)) / alpha`).
+    /// The row's u interval at x (rounded as `(bound - (beta x + gamma)) /
+    /// alpha`); both ends NaN for a row in x only.
     #[inline(always)]
     fn at(&self, x: f64) -> (f64, f64) {
         let t = self.b * x + self.g;
-        ((self.lo_u - t) * self.r, (self.hi_u - t) * self.r)
+        let (p, q) = ((self.lo - t) * self.r, (self.hi - t) * self.r);
+        // Rounding is monotone, so `lo <= hi` keeps `p <= q` for alpha > 0
+        // and `p >= q` for alpha < 0.
+        if p < q {
+            (p, q)
+        } else {
+            (q, p)
+        }
     }
 
     /// Slope d(bound)/dx of both u bounds.
@@ -217,16 +224,12 @@ struct Work<'a> {
     cs: &'a ConstraintSet,
     m: usize,
     n: usize,
-    /// The rows arranged for the u-interval passes ([`URow`] by field with
-    /// the constraint set's beta and gamma, N m entries like its arrays). A
-    /// row in x only (`alpha = 0`) has a NaN `1 / alpha`: both its u bounds
-    /// are NaN, fail every comparison and drop out of every minimum and
-    /// maximum, with no branch; its band of x is in `xlo` / `xl` instead.
+    /// `1 / alpha` per row entry (with the constraint set's other arrays, a
+    /// [`URow`]). A row in x only (`alpha = 0`) has a NaN `1 / alpha`: both
+    /// its u bounds are NaN, fail every comparison and drop out of every
+    /// minimum and maximum, with no branch; its band of x is in `xlo` /
+    /// `xl` instead.
     ur: Vec<f64>,
-    /// The bound giving the lower end of the u interval.
-    ulo: Vec<f64>,
-    /// The bound giving the upper end.
-    uhi: Vec<f64>,
     /// Smallest admissible x per point (0 unless the rows forbid slow motion).
     xlo: Vec<f64>,
     /// The MVC, largest admissible x per point.
@@ -328,12 +331,7 @@ impl<'a> Work<'a> {
         if bad > 0 {
             Self::first_malformed(cs)?;
         }
-        // The rows for the u-interval passes, each array in one pass.
         let ur: Vec<f64> = cs.alpha.iter().map(|&a| if a == 0.0 { f64::NAN } else { 1.0 / a }).collect();
-        let pick = |first: &'a [f64], second: &'a [f64]| -> Vec<f64> {
-            cs.alpha.iter().zip(first.iter().zip(second)).map(|(&a, (&p, &q))| if a > 0.0 { p } else { q }).collect()
-        };
-        let (ulo, uhi) = (pick(&cs.lo, &cs.hi), pick(&cs.hi, &cs.lo));
         // The band of x of the rows in x only, per point; the first row that
         // depends on neither u nor x and is violated (reported point by
         // point below, before that point's other errors).
@@ -365,7 +363,7 @@ impl<'a> Work<'a> {
             xlo[i] = xa;
             xl[i] = xb;
         }
-        let mut w = Work { cs, m, n, ur, ulo, uhi, xlo, xl };
+        let mut w = Work { cs, m, n, ur, xlo, xl };
         for i in 0..n {
             if let Some((p, k, side)) = constant_bad {
                 if p == i {
@@ -408,15 +406,15 @@ impl<'a> Work<'a> {
     fn urows_of(&self, i: usize) -> (impl Iterator<Item = URow> + '_, usize) {
         let (a, e) = (i * self.m, (i + 1) * self.m);
         let cs = self.cs;
-        let rows =
-            self.ur[a..e].iter().zip(&cs.beta[a..e]).zip(&cs.gamma[a..e]).zip(&self.ulo[a..e]).zip(&self.uhi[a..e]);
-        (rows.map(|((((&r, &b), &g), &lo_u), &hi_u)| URow { r, b, g, lo_u, hi_u }), a)
+        let rows = self.ur[a..e].iter().zip(&cs.beta[a..e]).zip(&cs.gamma[a..e]).zip(&cs.lo[a..e]).zip(&cs.hi[a..e]);
+        (rows.map(|((((&r, &b), &g), &lo), &hi)| URow { r, b, g, lo, hi }), a)
     }
 
     /// The row in u at position j.
     #[inline(always)]
     fn urow(&self, j: usize) -> URow {
-        URow { r: self.ur[j], b: self.cs.beta[j], g: self.cs.gamma[j], lo_u: self.ulo[j], hi_u: self.uhi[j] }
+        let cs = self.cs;
+        URow { r: self.ur[j], b: cs.beta[j], g: cs.gamma[j], lo: cs.lo[j], hi: cs.hi[j] }
     }
 
     /// The u interval at point i and x with the positions of its end rows:
@@ -561,7 +559,7 @@ impl<'a> Work<'a> {
             let (mut su, mut pu, mut sl, mut pl) = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
             for row in rows {
                 let q = row.slope();
-                let (pl_k, pu_k) = ((row.lo_u - row.g) * row.r, (row.hi_u - row.g) * row.r);
+                let (pl_k, pu_k) = row.at(0.0);
                 if pl_k > umin0 {
                     umin0 = pl_k;
                 }
@@ -1333,67 +1331,71 @@ fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64, near: &mut [f6
         let (ta, tb, tg) = (a[k] * u, b[k] * x, g[k]);
         let v = ta + tb + tg;
         let (du, dl) = (hi[k] - v, v - lo[k]);
-        let up = du <= dl;
-        let gap = if up { du } else { dl };
-        let bound = if up { hi[k] } else { lo[k] };
-        // `gap - tol > 0` exactly when `gap > tol` (also for infinities; NaN
-        // fails both).
-        near[k] = gap - (ACTIVE_REL * (ta.abs() + tb.abs() + tg.abs() + bound.abs()) + a[k].abs() * u_err);
+        let gap = if du < dl { du } else { dl };
+        // The exact test's tolerance uses the nearer bound, `|bound| <= |v|
+        // + gap <= T + gap` (T the sum of the terms' sizes) up to a few ulps;
+        // `3 T + 2 gap` exceeds `T + |bound|` with room for all rounding, so
+        // a row skipped here (`gap > tol`) is skipped there. A negative gap
+        // is always marked; an infinite one gives NaN and is marked (the
+        // exact test then skips it). `gap - tol > 0` exactly when `gap > tol`.
+        let sum = ta.abs() + tb.abs() + tg.abs();
+        near[k] = gap - (ACTIVE_REL * (3.0 * sum + 2.0 * gap) + a[k].abs() * u_err);
     }
     let mut out = Scan { excess: 0.0, worst: None, active: None };
     let mut best = f64::INFINITY;
-    for (c, chunk) in near.chunks(4).enumerate() {
-        // Most points have no row near a bound in a group of four.
-        if chunk.iter().all(|&d| d > 0.0) {
+    for (k, &d) in near.iter().enumerate() {
+        if d > 0.0 {
             continue;
         }
-        for (kk, &d) in chunk.iter().enumerate() {
-            if d > 0.0 {
-                continue;
-            }
-            let k = 4 * c + kk;
-            let (ak, bk, gk, lk, hk) = (a[k], b[k], g[k], lo[k], hi[k]);
-            let (ta, tb, tg) = (ak * u, bk * x, gk);
-            let v = ta + tb + tg;
-            let (du, dl) = (hk - v, v - lk);
-            let (gap, side, bound) = if du <= dl { (du, Side::Upper, hk) } else { (dl, Side::Lower, lk) };
-            // Most rows are well inside. The rounded sum of the terms' sizes is
-            // at least their maximum `sc` below, so a gap above ACTIVE_REL times
-            // the sum passes neither test below: skip the exact scale (NaN-aware
-            // maxima) for those rows. A NaN or infinite term fails this test and
-            // goes the exact way.
-            if gap > ACTIVE_REL * (ta.abs() + tb.abs() + tg.abs() + bound.abs()) + ak.abs() * u_err {
-                continue;
-            }
-            if !bound.is_finite() {
-                continue;
-            }
-            // What the rounding of u can move the row by is slack in the row's
-            // own units, not part of its scale: |alpha| u_err is ~1e-10 at
-            // ds = 1e-5, far above REPAIR_REL of the scale, and an exact
-            // max-extremal step flagged by it would be "repaired" by a lift that
-            // the step before must follow, and so on back along the curve.
-            let scale = ta.abs().max(tb.abs()).max(tg.abs());
-            let sc = scale.max(bound.abs());
-            let slack = ak.abs() * u_err;
-            let over = -gap - slack;
-            if over > 0.0 {
-                let e = if sc > 0.0 { over / sc } else { f64::INFINITY };
-                if e > out.excess {
-                    out.excess = e;
-                    out.worst = Some((k, side));
-                }
-            }
-            if gap <= ACTIVE_REL * sc + slack {
-                let rel = if sc > 0.0 { (gap - slack).max(0.0) / sc } else { 0.0 };
-                if rel < best {
-                    best = rel;
-                    out.active = Some((k, side));
-                }
-            }
-        }
+        scan_row(&cs.rows(p), k, u, u_err, x, &mut out, &mut best);
     }
     out
+}
+
+/// The exact test of [`scan`] for row k (`best` is the smallest relative
+/// gap of an active row so far). Out of line: it runs for a few rows per
+/// point, and the loop over the others stays short.
+#[inline(never)]
+fn scan_row(r: &Rows, k: usize, u: f64, u_err: f64, x: f64, out: &mut Scan, best: &mut f64) {
+    let (ak, bk, gk, lk, hk) = (r.alpha[k], r.beta[k], r.gamma[k], r.lo[k], r.hi[k]);
+    let (ta, tb, tg) = (ak * u, bk * x, gk);
+    let v = ta + tb + tg;
+    let (du, dl) = (hk - v, v - lk);
+    let (gap, side, bound) = if du <= dl { (du, Side::Upper, hk) } else { (dl, Side::Lower, lk) };
+    // Most rows are well inside. The rounded sum of the terms' sizes is
+    // at least their maximum `sc` below, so a gap above ACTIVE_REL times
+    // the sum passes neither test below: skip the exact scale (NaN-aware
+    // maxima) for those rows. A NaN or infinite term fails this test and
+    // goes the exact way.
+    if gap > ACTIVE_REL * (ta.abs() + tb.abs() + tg.abs() + bound.abs()) + ak.abs() * u_err {
+        return;
+    }
+    if !bound.is_finite() {
+        return;
+    }
+    // What the rounding of u can move the row by is slack in the row's
+    // own units, not part of its scale: |alpha| u_err is ~1e-10 at
+    // ds = 1e-5, far above REPAIR_REL of the scale, and an exact
+    // max-extremal step flagged by it would be "repaired" by a lift that
+    // the step before must follow, and so on back along the curve.
+    let scale = ta.abs().max(tb.abs()).max(tg.abs());
+    let sc = scale.max(bound.abs());
+    let slack = ak.abs() * u_err;
+    let over = -gap - slack;
+    if over > 0.0 {
+        let e = if sc > 0.0 { over / sc } else { f64::INFINITY };
+        if e > out.excess {
+            out.excess = e;
+            out.worst = Some((k, side));
+        }
+    }
+    if gap <= ACTIVE_REL * sc + slack {
+        let rel = if sc > 0.0 { (gap - slack).max(0.0) / sc } else { 0.0 };
+        if rel < *best {
+            *best = rel;
+            out.active = Some((k, side));
+        }
+    }
 }
 
 #[cfg(test)]
