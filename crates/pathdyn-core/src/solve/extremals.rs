@@ -234,7 +234,14 @@ struct Work<'a> {
     xlo: Vec<f64>,
     /// The MVC, largest admissible x per point.
     xl: Vec<f64>,
+    /// `(u_min, u_max)` at `x = xl` per point, from the MVC's last Newton
+    /// step ([`UNKNOWN_CUT`] where it ended elsewhere): a curve on the MVC
+    /// (a boundary arc, the sink test) needs no pass of its own there.
+    xl_cut: Vec<(f64, f64)>,
 }
+
+/// No cut known (`u_min` is never NaN otherwise).
+const UNKNOWN_CUT: (f64, f64) = (f64::NAN, f64::NAN);
 
 /// The u interval at one x, with the positions (`i m + k`) of the rows
 /// giving its ends (NONE where no row bounds that end).
@@ -321,13 +328,16 @@ impl<'a> Work<'a> {
             }
         }
         // Malformed rows anywhere are reported first (in storage order). A
-        // cheap screen, exact where it passes: `v - v` is 0 for finite v and
-        // NaN otherwise; `hi - lo >= 0` fails exactly for NaN bounds,
-        // `lo > hi`, `lo = +inf` and `hi = -inf`.
-        let rows = || cs.alpha.iter().zip(&cs.beta).zip(&cs.gamma).zip(&cs.lo).zip(&cs.hi);
-        let bad: usize = rows()
-            .map(|((((&a, &b), &g), &lo), &hi)| usize::from(!(((a - a) + (b - b) + (g - g) == 0.0) & (hi - lo >= 0.0))))
-            .sum();
+        // cheap screen (a counting loop the compiler vectorises), exact where
+        // it passes: `v - v` is 0 for finite v and NaN otherwise, and
+        // `hi - lo >= 0` fails exactly for NaN bounds, `lo > hi`, `lo = +inf`
+        // and `hi = -inf`; their sum is >= 0 exactly when all hold.
+        let (al, be, ga, lo, hi) = (&cs.alpha[..len], &cs.beta[..len], &cs.gamma[..len], &cs.lo[..len], &cs.hi[..len]);
+        let mut bad = 0u64;
+        for o in 0..len {
+            let q = (al[o] - al[o]) + (be[o] - be[o]) + (ga[o] - ga[o]) + (hi[o] - lo[o]);
+            bad += u64::from(!(q >= 0.0));
+        }
         if bad > 0 {
             Self::first_malformed(cs)?;
         }
@@ -349,7 +359,21 @@ impl<'a> Work<'a> {
                 }
                 let (b, g, lo, hi) = (be[k], ga[k], lo_[k], hi_[k]);
                 if b != 0.0 {
-                    let (l, h) = if b > 0.0 { ((lo - g) / b, (hi - g) / b) } else { ((hi - g) / b, (lo - g) / b) };
+                    // (An infinite bound, as the missing lower bound of a
+                    // speed row, divides to an infinity of known sign: no
+                    // division needed.)
+                    let over = |v: f64| {
+                        if v.is_infinite() {
+                            if b > 0.0 {
+                                v
+                            } else {
+                                -v
+                            }
+                        } else {
+                            v / b
+                        }
+                    };
+                    let (l, h) = if b > 0.0 { (over(lo - g), over(hi - g)) } else { (over(hi - g), over(lo - g)) };
                     if l > xa {
                         xa = l;
                     }
@@ -363,7 +387,7 @@ impl<'a> Work<'a> {
             xlo[i] = xa;
             xl[i] = xb;
         }
-        let mut w = Work { cs, m, n, ur, xlo, xl };
+        let mut w = Work { cs, m, n, ur, xlo, xl, xl_cut: vec![UNKNOWN_CUT; n] };
         for i in 0..n {
             if let Some((p, k, side)) = constant_bad {
                 if p == i {
@@ -375,7 +399,8 @@ impl<'a> Work<'a> {
                     ));
                 }
             }
-            let (lo, hi) = w.mvc_point(i)?;
+            let (lo, hi, at_hi) = w.mvc_point(i)?;
+            w.xl_cut[i] = at_hi;
             w.xlo[i] = lo;
             w.xl[i] = hi;
         }
@@ -453,6 +478,17 @@ impl<'a> Work<'a> {
         Cut { umin: c.umin, umax: c.umax, kmin: self.key(c.jmin), kmax: self.key(c.jmax) }
     }
 
+    /// [`Work::cut_values`], from [`Work::xl_cut`] where x is on the MVC.
+    #[inline]
+    fn cut_values_at(&self, i: usize, x: f64) -> (f64, f64) {
+        let c = self.xl_cut[i];
+        if x == self.xl[i] && !c.0.is_nan() {
+            c
+        } else {
+            self.cut_values(i, x)
+        }
+    }
+
     /// `(u_min, u_max)` at point i and x without the rows: a branch-free
     /// pass over the rows (a NaN bound, from a row in x only at an infinite
     /// x, fails every comparison and drops out).
@@ -505,7 +541,7 @@ impl<'a> Work<'a> {
     /// and Newton's method from outside its root lands on the exact vertex
     /// (every line of a concave PL function lies above it, so each step
     /// stays outside the admissible set and picks a new line).
-    fn mvc_point(&self, i: usize) -> Result<(f64, f64), Infeasible> {
+    fn mvc_point(&self, i: usize) -> Result<(f64, f64, (f64, f64)), Infeasible> {
         let cs = self.cs;
         let (xa, xb) = (self.xlo[i], self.xl[i]);
         if xa > xb {
@@ -577,7 +613,7 @@ impl<'a> Work<'a> {
             }
             if !(su.is_finite() && sl.is_finite()) {
                 // u is unbounded on one side: any x in the band.
-                return Ok((xa, xb));
+                return Ok((xa, xb, UNKNOWN_CUT));
             }
             let sigma = su - sl;
             let d0 = pu - pl;
@@ -587,9 +623,9 @@ impl<'a> Work<'a> {
                 let lo = if fa >= 0.0 {
                     xa
                 } else {
-                    self.newton(i, xa, f64::INFINITY, true, None).ok_or_else(|| empty(xa))?
+                    self.newton(i, xa, f64::INFINITY, true, None).ok_or_else(|| empty(xa))?.0
                 };
-                return Ok((lo, f64::INFINITY));
+                return Ok((lo, f64::INFINITY, UNKNOWN_CUT));
             }
             if sigma >= 0.0 {
                 return Err(empty(xa));
@@ -599,28 +635,32 @@ impl<'a> Work<'a> {
                 return Err(empty(xa));
             }
         }
-        let hi = self.newton(i, x, xa, false, first).ok_or_else(|| empty(xa))?;
+        let (hi, at_hi) = self.newton(i, x, xa, false, first).ok_or_else(|| empty(xa))?;
         let fa = if xa == 0.0 { umax0 - umin0 } else { f(xa) };
-        let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, hi, true, None).ok_or_else(|| empty(xa))? };
-        Ok((lo, hi))
+        let lo = if fa >= 0.0 { xa } else { self.newton(i, xa, hi, true, None).ok_or_else(|| empty(xa))?.0 };
+        Ok((lo, hi, at_hi))
     }
 
     /// Newton on `f = u_max - u_min` at point i from `x` towards `stop`
     /// (leftwards if `rising` is false): the first x with `f >= 0`, or None
-    /// if there is none before `stop`. `first` is the cut at `x` where the
-    /// caller has it already.
-    fn newton(&self, i: usize, mut x: f64, stop: f64, rising: bool, mut first: Option<UCut>) -> Option<f64> {
+    /// if there is none before `stop`, with `(u_min, u_max)` there where
+    /// known. `first` is the cut at `x` where the caller has it already.
+    fn newton(
+        &self,
+        i: usize,
+        mut x: f64,
+        stop: f64,
+        rising: bool,
+        mut first: Option<UCut>,
+    ) -> Option<(f64, (f64, f64))> {
         // A concave PL function with p lines has at most p vertices; each step
         // passes at least one of them.
         let max_iter = 2 * self.m + 8;
         for _ in 0..max_iter {
             let c = first.take().unwrap_or_else(|| self.ucut(i, x));
             let fx = c.umax - c.umin;
-            if fx >= 0.0 {
-                return Some(x);
-            }
-            if c.jmin == NONE || c.jmax == NONE {
-                return Some(x);
+            if fx >= 0.0 || c.jmin == NONE || c.jmax == NONE {
+                return Some((x, (c.umin, c.umax)));
             }
             let sigma = self.urow(c.jmax).slope() - self.urow(c.jmin).slope();
             if (rising && sigma <= 0.0) || (!rising && sigma >= 0.0) {
@@ -639,11 +679,11 @@ impl<'a> Work<'a> {
             if (!rising && x1 < stop) || (rising && x1 > stop) {
                 // The line through the active pieces lies above f: no root in range.
                 let (umin, umax) = self.cut_values(i, stop);
-                return if umax - umin >= 0.0 { Some(stop) } else { None };
+                return if umax - umin >= 0.0 { Some((stop, (umin, umax))) } else { None };
             }
             x = x1;
         }
-        Some(x)
+        Some((x, UNKNOWN_CUT))
     }
 
     /// The row that closes the way at point i and x for the interval `c`:
@@ -775,7 +815,7 @@ impl<'a> Work<'a> {
     /// the motion above the MVC at k+1.
     fn sink(&self, k: usize) -> bool {
         let d = self.cs.s[k + 1] - self.cs.s[k];
-        let (umin, _) = self.cut_values(k, self.xl[k]);
+        let (umin, _) = self.cut_values_at(k, self.xl[k]);
         self.xl[k] + d * umin > self.xl[k + 1]
     }
 
@@ -1034,7 +1074,7 @@ fn extremal_curves(
         let blocked;
         loop {
             let xj = x[j];
-            let (umin, umax) = w.cut_values(j, xj);
+            let (umin, umax) = w.cut_values_at(j, xj);
             let d = s[j + 1] - s[j];
             let mut xn = xj + d * umax;
             if j + 1 >= bend_from && xn >= x[j + 1] {
@@ -1323,9 +1363,8 @@ struct Scan {
 /// arithmetic, so that the second pass visits only those.
 fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64, near: &mut [f64]) -> Scan {
     let m = cs.m();
-    let r = p * m..(p + 1) * m;
-    let (a, b, g) = (&cs.alpha[r.clone()], &cs.beta[r.clone()], &cs.gamma[r.clone()]);
-    let (lo, hi) = (&cs.lo[r.clone()], &cs.hi[r]);
+    let rows = cs.rows(p);
+    let (a, b, g, lo, hi) = (rows.alpha, rows.beta, rows.gamma, rows.lo, rows.hi);
     let near = &mut near[..m];
     for k in 0..m {
         let (ta, tb, tg) = (a[k] * u, b[k] * x, g[k]);
@@ -1347,7 +1386,7 @@ fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64, near: &mut [f6
         if d > 0.0 {
             continue;
         }
-        scan_row(&cs.rows(p), k, u, u_err, x, &mut out, &mut best);
+        scan_row(&rows, k, u, u_err, x, &mut out, &mut best);
     }
     out
 }
