@@ -333,15 +333,22 @@ impl<'a> Work<'a> {
         // `hi - lo >= 0` fails exactly for NaN bounds, `lo > hi`, `lo = +inf`
         // and `hi = -inf`; their sum is >= 0 exactly when all hold.
         let (al, be, ga, lo, hi) = (&cs.alpha[..len], &cs.beta[..len], &cs.gamma[..len], &cs.lo[..len], &cs.hi[..len]);
+        // The same pass stores `1 / alpha` (NaN for a row in x only).
         let mut bad = 0u64;
-        for o in 0..len {
-            let q = (al[o] - al[o]) + (be[o] - be[o]) + (ga[o] - ga[o]) + (hi[o] - lo[o]);
-            bad += u64::from(!(q >= 0.0));
-        }
+        let ur: Vec<f64> = (0..len)
+            .map(|o| {
+                let q = (al[o] - al[o]) + (be[o] - be[o]) + (ga[o] - ga[o]) + (hi[o] - lo[o]);
+                bad += u64::from(!(q >= 0.0));
+                if al[o] == 0.0 {
+                    f64::NAN
+                } else {
+                    1.0 / al[o]
+                }
+            })
+            .collect();
         if bad > 0 {
             Self::first_malformed(cs)?;
         }
-        let ur: Vec<f64> = cs.alpha.iter().map(|&a| if a == 0.0 { f64::NAN } else { 1.0 / a }).collect();
         // The band of x of the rows in x only, per point; the first row that
         // depends on neither u nor x and is violated (reported point by
         // point below, before that point's other errors).
@@ -572,9 +579,13 @@ impl<'a> Work<'a> {
         let (mut umin0, mut umax0) = (f64::NEG_INFINITY, f64::INFINITY);
         let mut first = None;
         if x.is_finite() {
-            // One pass: the cut at the top of the band (Newton's first step)
-            // and the u interval at x = 0.
+            // One pass: the cut at the top of the band (Newton's first step),
+            // and whether every row holds at rest (`lo <= gamma <= hi`): then
+            // each row's u interval at x = 0 contains 0 (`lo - gamma <= 0 <=
+            // hi - gamma` exactly, and the product with 1 / alpha keeps the
+            // signs), so f(0) >= 0 without a pass of its own.
             let mut c = UCut { umin: f64::NEG_INFINITY, umax: f64::INFINITY, jmin: NONE, jmax: NONE };
+            let mut rest = true;
             for (j, row) in rows.enumerate() {
                 let (l, h) = row.at(x);
                 if l > c.umin {
@@ -585,9 +596,12 @@ impl<'a> Work<'a> {
                     c.umax = h;
                     c.jmax = base + j;
                 }
-                let (l0, h0) = row.at(0.0);
-                umin0 = if l0 > umin0 { l0 } else { umin0 };
-                umax0 = if h0 < umax0 { h0 } else { umax0 };
+                rest &= (row.lo <= row.g) & (row.g <= row.hi);
+            }
+            if rest {
+                (umin0, umax0) = (0.0, 0.0);
+            } else {
+                (umin0, umax0) = self.cut_values(i, 0.0);
             }
             first = Some(c);
         } else {
