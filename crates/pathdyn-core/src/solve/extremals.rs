@@ -1368,13 +1368,13 @@ struct Scan {
     active: Option<(usize, Side)>,
 }
 
-/// Check and find the active row of point p at `(u, x)` in one pass. Bounds
-/// are compared exactly first; the relative measures (a division) are formed
-/// only for the few rows at or over a bound.
+/// Check and find the active row of point p at `(u, x)`. Bounds are compared
+/// exactly; the relative measures (a division) are formed only for the few
+/// rows at or over a bound.
 ///
 /// `near` is scratch of m entries. A first, branch-free pass marks the rows
-/// that the exact test below does not skip (`near <= 0` or NaN), with the same
-/// arithmetic, so that the second pass visits only those.
+/// that the exact test ([`scan_row`]) may keep (`near <= 0` or NaN: a
+/// superset, see the bound below), so that it runs for those only.
 fn scan(cs: &ConstraintSet, p: usize, u: f64, u_err: f64, x: f64, near: &mut [f64]) -> Scan {
     let m = cs.m();
     let rows = cs.rows(p);
