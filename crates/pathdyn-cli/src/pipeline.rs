@@ -343,8 +343,9 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
             .map_err(|e| field_error(problem, "constraint.tip_normals", e))?;
         Some(forces)
     };
-    let rc = reactions(&mut projected)?;
-    let joint_wrenches = projected.timings.time("reactions_along", || wrenches_along(&rc, &motion));
+    ensure_reactions(&mut projected)?;
+    let rc = projected.reactions.as_ref().expect("just computed");
+    let joint_wrenches = projected.timings.time("reactions_along", || wrenches_along(rc, &motion));
     Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact, joint_wrenches, solver_note })
 }
 
@@ -515,16 +516,19 @@ pub fn constraints(p: &mut Projected) -> Result<ConstraintSet> {
     let l = &p.limits;
     let loads = limits_from_bounds(&l.joint_radial_force, &l.joint_axial_force, &l.joint_bending_moment);
     if !loads.is_empty() {
-        let rc = reactions(p)?;
+        ensure_reactions(p)?;
+        let rc = p.reactions.as_ref().expect("just computed");
         p.timings
-            .time("reaction_rows", || reaction_rows(&mut cs, &p.chain, &rc, &loads, DEFAULT_SIDES))
+            .time("reaction_rows", || reaction_rows(&mut cs, &p.chain, rc, &loads, DEFAULT_SIDES))
             .map_err(|e| anyhow::anyhow!("joint-load rows: {e}"))?;
     }
     Ok(cs)
 }
 
-/// The joint reaction coefficients on the grid (computed once, kept).
-pub fn reactions(p: &mut Projected) -> Result<ReactionCoefficients> {
+/// The joint reaction coefficients on the grid, computed once into
+/// `p.reactions` (kept, not copied: a megabyte at 1000 points of a 7-joint
+/// robot).
+pub fn ensure_reactions(p: &mut Projected) -> Result<()> {
     if p.reactions.is_none() {
         let rc = p
             .timings
@@ -532,7 +536,7 @@ pub fn reactions(p: &mut Projected) -> Result<ReactionCoefficients> {
             .map_err(|e| anyhow::anyhow!("joint reactions: {e}"))?;
         p.reactions = Some(rc);
     }
-    Ok(p.reactions.clone().expect("just set"))
+    Ok(())
 }
 
 /// The reaction wrenches along a motion, [N][n][6] (force xyz, moment xyz
@@ -634,9 +638,10 @@ pub fn check(problem: &Problem, profile: &SpeedProfile) -> Result<CheckJson> {
     let report = check_profile(&cs, &given);
     let coulomb = limit_spec(&p).coulomb;
     let m = motion(&p.coeffs, &given, coulomb.as_deref());
-    let rc = reactions(&mut p)?;
+    ensure_reactions(&mut p)?;
+    let rc = p.reactions.as_ref().expect("just computed");
     Ok(CheckJson {
-        reactions: wrenches_along(&rc, &m),
+        reactions: wrenches_along(rc, &m),
         feasible: report.feasible,
         violations: report
             .violations

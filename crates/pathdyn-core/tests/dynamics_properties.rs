@@ -320,3 +320,49 @@ fn grid_projection_equals_the_one_point_projection() {
         }
     }
 }
+
+/// The grid sweep's joint wrenches equal the one-point reaction
+/// coefficients, and their driven components are the torque coefficients.
+#[test]
+fn grid_wrenches_equal_the_one_point_reaction_coefficients() {
+    use pathdyn_core::robot::batch::{path_coefficients_grid, path_wrenches_grid};
+    use pathdyn_core::robot::reactions::{driven_component, path_reaction_coefficients, ReactionWorkspace};
+    let mut rng = Rng::new(62);
+    for (name, chain) in chains() {
+        let n = chain.dof();
+        let mut ws = ReactionWorkspace::new(&chain);
+        for points in [1, 3, 4, 7] {
+            let (mut q, mut dq, mut ddq) = (Vec::new(), Vec::new(), Vec::new());
+            for _ in 0..points {
+                let (qp, dqp, ddqp) = random_state(&mut rng, &chain);
+                q.extend(qp);
+                dq.extend(dqp);
+                ddq.extend(ddqp);
+            }
+            let len = points * n;
+            let mut w = [vec![[0.0; 6]; len], vec![[0.0; 6]; len], vec![[0.0; 6]; len]];
+            let [wa, wb, wc] = &mut w;
+            path_wrenches_grid(&chain, &q, &dq, &ddq, [wa, wb, wc]);
+            let (mut a, mut b, mut c) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
+            path_coefficients_grid(&chain, &q, &dq, &ddq, &mut a, &mut b, &mut c);
+            let mut one = [vec![[0.0; 6]; n], vec![[0.0; 6]; n], vec![[0.0; 6]; n]];
+            for p in 0..points {
+                let r = p * n..(p + 1) * n;
+                let [oa, ob, oc] = &mut one;
+                path_reaction_coefficients(&chain, &mut ws, &q[r.clone()], &dq[r.clone()], &ddq[r.clone()], oa, ob, oc);
+                for ch in 0..3 {
+                    let s = 1.0 + one[ch].iter().flatten().fold(0.0f64, |m, x| m.max(x.abs()));
+                    for j in 0..n {
+                        let (g, o) = (w[ch][p * n + j], one[ch][j]);
+                        let d = (0..6).map(|k| (g[k] - o[k]).abs()).fold(0.0, f64::max);
+                        assert!(d < 1e-13 * s, "{name}, point {p}, joint {j}, channel {ch}: {d:e}");
+                        let jt = &chain.joints[j];
+                        let tau = [&a, &b, &c][ch][p * n + j];
+                        let drv = driven_component(jt.kind, &jt.axis, &g);
+                        assert!((drv - tau).abs() < 1e-12 * s, "{name}: driven component {drv} vs torque {tau}");
+                    }
+                }
+            }
+        }
+    }
+}

@@ -229,8 +229,21 @@ fn inertia_times_linear(b: &Inertia, g: &V3) -> F6 {
 }
 
 /// One batch: `q`, `dq`, `ddq` hold joint `j` of lane `k` at `[j][k]`.
+/// The torques of the three channels go to `out`; with `WRENCH`, the
+/// joints' spatial forces of the three channels (before `Sᵀ`) also go to
+/// `wr`.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn batch(chain: &Chain, joints: &[JointModel], fwd: &mut [Fwd], q: &[F], dq: &[F], ddq: &[F], out: &mut [[F; 3]]) {
+fn batch<const WRENCH: bool>(
+    chain: &Chain,
+    joints: &[JointModel],
+    fwd: &mut [Fwd],
+    q: &[F],
+    dq: &[F],
+    ddq: &[F],
+    out: &mut [[F; 3]],
+    wr: &mut [[F6; 3]],
+) {
     let n = joints.len();
     let zero = M6 { w: V3::zero(), v: V3::zero() };
     let (mut acc_a, mut v, mut acc_b) = (zero, zero, zero);
@@ -258,6 +271,9 @@ fn batch(chain: &Chain, joints: &[JointModel], fwd: &mut [Fwd], q: &[F], dq: &[F
         let f2 = w.fb.add(&fb);
         let f3 = w.fc.add(&fc);
         out[i] = [s_dot(j, &f1), s_dot(j, &f2), s_dot(j, &f3)];
+        if WRENCH {
+            wr[i] = [f1, f2, f3];
+        }
         fa = force_out(j, &w.st, &f1);
         fb = force_out(j, &w.st, &f2);
         fc = force_out(j, &w.st, &f3);
@@ -271,10 +287,33 @@ struct Scratch {
     dq: Vec<F>,
     ddq: Vec<F>,
     out: Vec<[F; 3]>,
+    wr: Vec<[F6; 3]>,
+}
+
+/// Where a sweep writes: the torques' coefficients (row-major
+/// `points x n`), and optionally the joints' wrenches (`points x n`).
+struct Outputs<'a> {
+    torque: Option<[&'a mut [f64]; 3]>,
+    wrench: Option<[&'a mut [[f64; 6]]; 3]>,
+}
+
+/// `[force; moment]` as [`crate::robot::reactions`] orders a wrench.
+#[inline(always)]
+fn wrench_lane(f: &F6, k: usize) -> [f64; 6] {
+    [f.f.x.0[k], f.f.y.0[k], f.f.z.0[k], f.n.x.0[k], f.n.y.0[k], f.n.z.0[k]]
 }
 
 #[inline(always)]
-fn sweep_impl(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: [&mut [f64]; 3]) {
+fn sweep_impl(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: Outputs) {
+    if output.wrench.is_some() {
+        sweep_generic::<true>(chain, joints, input, output)
+    } else {
+        sweep_generic::<false>(chain, joints, input, output)
+    }
+}
+
+#[inline(always)]
+fn sweep_generic<const WRENCH: bool>(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: Outputs) {
     let n = joints.len();
     let points = input[0].len() / n;
     let zero = F6::zero();
@@ -285,8 +324,9 @@ fn sweep_impl(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: 
         dq: vec![F::zero(); n],
         ddq: vec![F::zero(); n],
         out: vec![[F::zero(); 3]; n],
+        wr: vec![[zero; 3]; if WRENCH { n } else { 0 }],
     };
-    let [a, b, c] = output;
+    let Outputs { mut torque, mut wrench } = output;
     let mut p0 = 0;
     while p0 < points {
         let lanes = LANES.min(points - p0);
@@ -300,13 +340,22 @@ fn sweep_impl(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: 
                 w.ddq[j].0[k] = input[2][p * n + j];
             }
         }
-        batch(chain, joints, &mut w.fwd, &w.q, &w.dq, &w.ddq, &mut w.out);
+        batch::<WRENCH>(chain, joints, &mut w.fwd, &w.q, &w.dq, &w.ddq, &mut w.out, &mut w.wr);
         for j in 0..n {
             for k in 0..lanes {
                 let p = (p0 + k) * n + j;
-                a[p] = w.out[j][0].0[k];
-                b[p] = w.out[j][1].0[k];
-                c[p] = w.out[j][2].0[k];
+                if let Some([a, b, c]) = torque.as_mut() {
+                    a[p] = w.out[j][0].0[k];
+                    b[p] = w.out[j][1].0[k];
+                    c[p] = w.out[j][2].0[k];
+                }
+                if WRENCH {
+                    if let Some([wa, wb, wc]) = wrench.as_mut() {
+                        wa[p] = wrench_lane(&w.wr[j][0], k);
+                        wb[p] = wrench_lane(&w.wr[j][1], k);
+                        wc[p] = wrench_lane(&w.wr[j][2], k);
+                    }
+                }
             }
         }
         p0 += LANES;
@@ -317,12 +366,35 @@ fn sweep_impl(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: 
 #[target_feature(enable = "avx2")]
 // `unsafe fn` (not a safe target-feature fn) for the workspace's
 // rust-version 1.85. Safety: call it only where the CPU has AVX2.
-unsafe fn sweep_avx2(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: [&mut [f64]; 3]) {
+unsafe fn sweep_avx2(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: Outputs) {
     sweep_impl(chain, joints, input, output)
 }
 
-fn sweep_portable(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: [&mut [f64]; 3]) {
+fn sweep_portable(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: Outputs) {
     sweep_impl(chain, joints, input, output)
+}
+
+/// Checks the shapes and runs the kernel this CPU has.
+fn sweep(chain: &Chain, input: [&[f64]; 3], output: Outputs) {
+    let n = chain.dof();
+    assert!(chain.bodies.len() >= n, "the chain has {} bodies for {n} joints", chain.bodies.len());
+    let len = input[0].len();
+    let same = input.iter().all(|x| x.len() == len)
+        && output.torque.as_ref().is_none_or(|t| t.iter().all(|x| x.len() == len))
+        && output.wrench.as_ref().is_none_or(|w| w.iter().all(|x| x.len() == len));
+    assert!(same, "path_coefficients_grid: the inputs and outputs must have the same shape");
+    if n == 0 || len == 0 {
+        return;
+    }
+    assert!(len % n == 0, "path_coefficients_grid: {len} values are not whole rows of {n} joints");
+    let joints: Vec<JointModel> = chain.joints.iter().map(JointModel::new).collect();
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the CPU has AVX2 (checked just above).
+        unsafe { sweep_avx2(chain, &joints, input, output) };
+        return;
+    }
+    sweep_portable(chain, &joints, input, output);
 }
 
 /// Which kernel [`path_coefficients_grid`] runs on this machine.
@@ -354,26 +426,20 @@ pub fn path_coefficients_grid(
     b: &mut [f64],
     c: &mut [f64],
 ) {
-    let n = chain.dof();
-    assert!(chain.bodies.len() >= n, "the chain has {} bodies for {n} joints", chain.bodies.len());
-    let len = q.len();
-    assert!(
-        [dq.len(), ddq.len(), a.len(), b.len(), c.len()].iter().all(|&l| l == len),
-        "path_coefficients_grid: q, dq, ddq, a, b, c must have the same length"
-    );
-    if n == 0 || len == 0 {
-        return;
-    }
-    assert!(len % n == 0, "path_coefficients_grid: {len} values are not whole rows of {n} joints");
-    let joints: Vec<JointModel> = chain.joints.iter().map(JointModel::new).collect();
-    let input = [q, dq, ddq];
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the CPU has AVX2 (checked just above).
-        unsafe { sweep_avx2(chain, &joints, input, [a, b, c]) };
-        return;
-    }
-    sweep_portable(chain, &joints, input, [a, b, c]);
+    sweep(chain, [q, dq, ddq], Outputs { torque: Some([a, b, c]), wrench: None });
+}
+
+/// The joints' reaction wrenches' coefficients `w = alpha sdd + beta sd^2 + gamma` (row-major `points x n`
+/// wrenches, as [`crate::robot::reactions::path_reaction_coefficients`]
+/// defines and orders them): the spatial forces the same sweep carries
+/// through each joint before [`path_coefficients_grid`] projects them on
+/// the joint axes, at every grid point, [`LANES`] points per pass.
+///
+/// # Panics
+/// As [`path_coefficients_grid`]; the wrench slices have one entry per
+/// joint and point.
+pub fn path_wrenches_grid(chain: &Chain, q: &[f64], dq: &[f64], ddq: &[f64], wrench: [&mut [[f64; 6]]; 3]) {
+    sweep(chain, [q, dq, ddq], Outputs { torque: None, wrench: Some(wrench) });
 }
 
 #[cfg(test)]
@@ -395,7 +461,7 @@ mod tests {
         let mut o2 = o1.clone();
         let joints: Vec<JointModel> = chain.joints.iter().map(JointModel::new).collect();
         let [a, b, c] = &mut o1[..] else { unreachable!() };
-        sweep_portable(&chain, &joints, [&q, &dq, &ddq], [a, b, c]);
+        sweep_portable(&chain, &joints, [&q, &dq, &ddq], Outputs { torque: Some([a, b, c]), wrench: None });
         let [a, b, c] = &mut o2[..] else { unreachable!() };
         path_coefficients_grid(&chain, &q, &dq, &ddq, a, b, c);
         assert_eq!(o1, o2, "kernel {}", kernel_name());

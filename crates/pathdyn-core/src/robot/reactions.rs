@@ -46,6 +46,7 @@
 //! only, beta from `q''` plus the velocity products of `qd = q'`, gamma from
 //! gravity alone. Note `alpha` multiplies `sdd`, not `u = (sd^2)' = 2 sdd`.
 
+use super::batch::path_wrenches_grid;
 use super::kinematics::{JointModel, JointState};
 use super::spatial::{body_mul_motion, Force, Motion};
 use super::{Chain, Inertia, JointKind};
@@ -387,8 +388,9 @@ impl ReactionCoefficients {
     }
 }
 
-/// [`path_reaction_coefficients`] at every grid point of `samples` (one
-/// workspace, no allocation per point).
+/// [`path_reaction_coefficients`] at every grid point of `samples`, several
+/// points per pass of the same recursion
+/// ([`super::batch::path_wrenches_grid`]; no allocation per point).
 pub fn reaction_coefficients(chain: &Chain, samples: &JointSamples) -> Result<ReactionCoefficients, ReactionError> {
     let n = chain.dof();
     if chain.bodies.len() < n {
@@ -403,7 +405,6 @@ pub fn reaction_coefficients(chain: &Chain, samples: &JointSamples) -> Result<Re
             return Err(ReactionError::Dof { expected: n, got: series.dof() });
         }
     }
-    let mut ws = ReactionWorkspace::new(chain);
     let zero = [0.0; 6];
     let mut out = ReactionCoefficients {
         s: samples.s.clone(),
@@ -412,19 +413,8 @@ pub fn reaction_coefficients(chain: &Chain, samples: &JointSamples) -> Result<Re
         beta: vec![zero; np * n],
         gamma: vec![zero; np * n],
     };
-    for i in 0..np {
-        let r = i * n..(i + 1) * n;
-        path_reaction_coefficients(
-            chain,
-            &mut ws,
-            samples.q.row(i),
-            samples.dq.row(i),
-            samples.ddq.row(i),
-            &mut out.alpha[r.clone()],
-            &mut out.beta[r.clone()],
-            &mut out.gamma[r],
-        );
-    }
+    let (q, dq, ddq) = (samples.q.as_flat(), samples.dq.as_flat(), samples.ddq.as_flat());
+    path_wrenches_grid(chain, q, dq, ddq, [&mut out.alpha, &mut out.beta, &mut out.gamma]);
     Ok(out)
 }
 
