@@ -37,7 +37,7 @@ use pathdyn_core::solve::{extremals, reachability};
 use pathdyn_core::space::constraints::ConstraintSet;
 use pathdyn_core::space::mobility::max_velocity_curve;
 use pathdyn_core::space::polygon::{Polygon, PolygonBuilder};
-use pathdyn_core::space::rows::{acceleration_rows, torque_rows, velocity_rows};
+use pathdyn_core::space::rows::RowPlan;
 
 /// Grid sizes of the stage benchmarks.
 const SIZES: [usize; 3] = [100, 1000, 10_000];
@@ -122,19 +122,24 @@ fn joint_samples(p: &Problem, n: usize) -> (JointSamples, Option<CartesianSample
     }
 }
 
-/// The constraint set of a problem from its coefficients.
+/// The constraint set of a problem from its coefficients, every kind of row
+/// in one pass ([`RowPlan`], as `pipeline::constraint_set` builds it).
 fn rows(p: &Problem, co: &Coefficients) -> ConstraintSet {
     let n = co.dof();
-    let mut cs = ConstraintSet::new(co.s().to_vec());
     let neg = |v: &[f64]| v.iter().map(|x| -x).collect::<Vec<f64>>();
     let l = &p.limits;
-    torque_rows(&mut cs, &co.a, &co.b, &co.c, &neg(&l.torque), &l.torque, None, None).expect("torque rows");
-    if let Some(v) = &l.velocity {
-        velocity_rows(&mut cs, &co.joints.dq, &neg(v), v).expect("velocity rows");
+    let tmin = neg(&l.torque);
+    let vmin = l.velocity.as_deref().map(neg);
+    let amin = l.acceleration.as_deref().map(neg);
+    let mut plan = RowPlan::new(co.points());
+    plan.torque(&co.a, &co.b, &co.c, &tmin, &l.torque, None, None).expect("torque rows");
+    if let (Some(v), Some(vmin)) = (&l.velocity, &vmin) {
+        plan.velocity(&co.joints.dq, vmin, v).expect("velocity rows");
     }
-    if let Some(a) = &l.acceleration {
-        acceleration_rows(&mut cs, &co.joints.dq, &co.joints.ddq, &neg(a), a).expect("acceleration rows");
+    if let (Some(a), Some(amin)) = (&l.acceleration, &amin) {
+        plan.acceleration(&co.joints.dq, &co.joints.ddq, amin, a).expect("acceleration rows");
     }
+    let cs = plan.build(co.s().to_vec()).expect("rows");
     debug_assert_eq!(cs.m(), n * (1 + l.velocity.is_some() as usize + l.acceleration.is_some() as usize));
     cs
 }
