@@ -6,6 +6,10 @@
 //! and bisection on its emptiness, and against the reachability solver's
 //! duration on the same sets.
 
+mod support;
+
+use support::sets::cut;
+
 use pathdyn_core::solve::check::check;
 use pathdyn_core::solve::{extremals, reachability};
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
@@ -15,28 +19,8 @@ fn lcg(seed: &mut u64) -> f64 {
     ((*seed >> 11) as f64) / ((1u64 << 53) as f64)
 }
 
-/// The u interval at point i and x from every row separately (empty as
-/// `(1, -1)` where a row in x only is violated).
-fn brute_cut(cs: &ConstraintSet, i: usize, x: f64) -> (f64, f64) {
-    let r = cs.rows(i);
-    let (mut lo, mut hi) = (f64::NEG_INFINITY, f64::INFINITY);
-    for k in 0..r.len() {
-        let t = r.beta[k] * x + r.gamma[k];
-        if r.alpha[k] == 0.0 {
-            if t < r.lo[k] || t > r.hi[k] {
-                return (1.0, -1.0);
-            }
-            continue;
-        }
-        let (a, b) = ((r.lo[k] - t) / r.alpha[k], (r.hi[k] - t) / r.alpha[k]);
-        lo = lo.max(a.min(b));
-        hi = hi.min(a.max(b));
-    }
-    (lo, hi)
-}
-
 fn admissible(cs: &ConstraintSet, i: usize, x: f64) -> bool {
-    let (l, h) = brute_cut(cs, i, x);
+    let (l, h) = cut(cs, i, x);
     l <= h
 }
 

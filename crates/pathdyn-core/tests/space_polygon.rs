@@ -8,6 +8,7 @@ mod support;
 use pathdyn_core::space::constraints::{Rows, Side};
 use pathdyn_core::space::cuts::{cut, polygon_by_cuts, simplify};
 use pathdyn_core::space::polygon::{u_interval, EdgeTag, Polygon, PolygonBuilder, PolygonError};
+use support::polygon::{same_polygon, tol};
 use support::rng::SplitMix64 as Rng;
 
 #[derive(Clone, Debug, Default)]
@@ -62,10 +63,6 @@ fn random_set(rng: &mut Rng, anchored: bool) -> Set {
     s
 }
 
-fn tol(v: f64) -> f64 {
-    1e-9 * (1.0 + v.abs())
-}
-
 fn satisfies(s: &Set, u: f64, x: f64, slack: f64) -> bool {
     x >= -slack
         && (0..s.a.len()).all(|k| {
@@ -96,25 +93,6 @@ fn with_box(s: &Set, b: f64) -> Set {
     let mut t = s.clone();
     t.push([1.0, 0.0, 0.0, -b, b]);
     t
-}
-
-/// Compare two vertex lists up to a cyclic shift.
-fn same_polygon(p: &[[f64; 2]], q: &[[f64; 2]]) -> Result<(), String> {
-    if p.len() != q.len() {
-        return Err(format!("{} vs {} vertices:\n{p:?}\n{q:?}", p.len(), q.len()));
-    }
-    if p.is_empty() {
-        return Ok(());
-    }
-    let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
-    let shift = (0..q.len()).min_by(|&i, &j| d(p[0], q[i]).total_cmp(&d(p[0], q[j]))).unwrap();
-    for k in 0..p.len() {
-        let (a, b) = (p[k], q[(k + shift) % q.len()]);
-        if (a[0] - b[0]).abs() > tol(a[0]) || (a[1] - b[1]).abs() > tol(a[1]) {
-            return Err(format!("vertex {k}: {a:?} vs {b:?}\n{p:?}\n{q:?}"));
-        }
-    }
-    Ok(())
 }
 
 #[test]

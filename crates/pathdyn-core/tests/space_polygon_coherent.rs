@@ -15,6 +15,7 @@ use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag, Rows};
 use pathdyn_core::space::cuts::{polygon_by_cuts, simplify};
 use pathdyn_core::space::mobility::{max_velocity_curve, MobilitySpace};
 use pathdyn_core::space::polygon::{Polygon, PolygonBuilder, PolygonError};
+use support::polygon::same_polygon;
 use support::rng::SplitMix64 as Rng;
 
 const INF: f64 = f64::INFINITY;
@@ -107,10 +108,6 @@ fn coherent_set(rng: &mut Rng, n: usize, ties: bool, clash: bool) -> ConstraintS
     cs
 }
 
-fn tol(v: f64) -> f64 {
-    1e-9 * (1.0 + v.abs())
-}
-
 fn satisfies(r: &Rows<'_>, u: f64, x: f64, slack: f64) -> bool {
     x >= -slack
         && (0..r.len()).all(|k| {
@@ -135,25 +132,6 @@ fn feasible_at(r: &Rows<'_>, x: f64) -> bool {
         hi = hi.min(p.max(q));
     }
     x >= 0.0 && lo <= hi
-}
-
-/// Compare two vertex lists up to a cyclic shift, to 1e-9.
-fn same_polygon(p: &[[f64; 2]], q: &[[f64; 2]]) -> Result<(), String> {
-    if p.len() != q.len() {
-        return Err(format!("{} vs {} vertices:\n{p:?}\n{q:?}", p.len(), q.len()));
-    }
-    if p.is_empty() {
-        return Ok(());
-    }
-    let d = |a: [f64; 2], b: [f64; 2]| (a[0] - b[0]).abs().max((a[1] - b[1]).abs());
-    let shift = (0..q.len()).min_by(|&i, &j| d(p[0], q[i]).total_cmp(&d(p[0], q[j]))).unwrap();
-    for k in 0..p.len() {
-        let (a, b) = (p[k], q[(k + shift) % q.len()]);
-        if (a[0] - b[0]).abs() > tol(a[0]) || (a[1] - b[1]).abs() > tol(a[1]) {
-            return Err(format!("vertex {k}: {a:?} vs {b:?}\n{p:?}\n{q:?}"));
-        }
-    }
-    Ok(())
 }
 
 /// Largest feasible x by bisection from a feasible `x_low`.

@@ -8,12 +8,14 @@
 //! - [`sets`]: grid, point-mass set, brute-force u intervals, a bisection for
 //!   the largest x and a row-excess checker, independent of the solvers;
 //! - [`paper`]: random vertical arms of the paper tests;
+//! - [`polygon`]: vertex-list comparison of polygons to 1e-9;
 //! - [`robots`]: random chains, arms and waypoint paths of the robustness tests.
 #![allow(dead_code)]
 
 pub mod alloc;
 pub mod dynamics;
 pub mod paper;
+pub mod polygon;
 pub mod rng;
 pub mod robots;
 pub mod sets;
