@@ -22,6 +22,7 @@ use pathdyn_core::pipeline::{self as core_pipeline, LimitSpec, PathInput, Pipeli
 use pathdyn_core::pipeline::{Method as CoreMethod, Solved};
 use pathdyn_core::projection::constraint::{constraint_forces, ConstraintForces};
 use pathdyn_core::projection::Coefficients;
+use pathdyn_core::robot::batch::path_wrenches_along_grid;
 use pathdyn_core::robot::kinematics::{body_poses, tip_pose};
 use pathdyn_core::robot::reactions::{reaction_coefficients, BearingLoads, ReactionCoefficients};
 use pathdyn_core::robot::{urdf, Chain};
@@ -343,9 +344,7 @@ pub fn solution(problem: &Problem) -> Result<Solution> {
             .map_err(|e| field_error(problem, "constraint.tip_normals", e))?;
         Some(forces)
     };
-    ensure_reactions(&mut projected)?;
-    let rc = projected.reactions.as_ref().expect("just computed");
-    let joint_wrenches = projected.timings.time("reactions_along", || wrenches_along(rc, &motion));
+    let joint_wrenches = wrenches_along(&mut projected, &motion);
     Ok(Solution { projected, constraints: cs, x_max, solved, motion, contact, joint_wrenches, solver_note })
 }
 
@@ -540,10 +539,36 @@ pub fn ensure_reactions(p: &mut Projected) -> Result<()> {
 }
 
 /// The reaction wrenches along a motion, [N][n][6] (force xyz, moment xyz
-/// about the origin of body j's frame, in body j's frame).
-fn wrenches_along(rc: &ReactionCoefficients, m: &Motion) -> Vec<Vec<[f64; 6]>> {
+/// about the origin of body j's frame, in body j's frame): from the
+/// reaction coefficients where the joint-load rows needed them anyway, else
+/// in one sweep that stores no coefficient tables (the same numbers, bit for
+/// bit). Empty if the motion is not on the grid.
+fn wrenches_along(p: &mut Projected, m: &Motion) -> Vec<Vec<[f64; 6]>> {
+    let n = p.chain.dof();
+    let j = &p.coeffs.joints;
+    if m.sdd.len() != j.s.len() || m.sd.len() != j.s.len() || n == 0 {
+        return Vec::new();
+    }
     let sd2: Vec<f64> = m.sd.iter().map(|v| v * v).collect();
-    rc.along(&m.sdd, &sd2).map(|flat| flat.chunks(rc.dof).map(|c| c.to_vec()).collect()).unwrap_or_default()
+    let flat = match &p.reactions {
+        Some(rc) => p.timings.time("reactions_along", || rc.along(&m.sdd, &sd2)).unwrap_or_default(),
+        None => {
+            let mut out = vec![[0.0; 6]; j.s.len() * n];
+            p.timings.time("reactions", || {
+                path_wrenches_along_grid(
+                    &p.chain,
+                    j.q.as_flat(),
+                    j.dq.as_flat(),
+                    j.ddq.as_flat(),
+                    &m.sdd,
+                    &sd2,
+                    &mut out,
+                )
+            });
+            out
+        }
+    };
+    flat.chunks(n).map(|c| c.to_vec()).collect()
 }
 
 /// An empty polygon means the path cannot be followed (exit 3).
@@ -638,10 +663,8 @@ pub fn check(problem: &Problem, profile: &SpeedProfile) -> Result<CheckJson> {
     let report = check_profile(&cs, &given);
     let coulomb = limit_spec(&p).coulomb;
     let m = motion(&p.coeffs, &given, coulomb.as_deref());
-    ensure_reactions(&mut p)?;
-    let rc = p.reactions.as_ref().expect("just computed");
     Ok(CheckJson {
-        reactions: wrenches_along(rc, &m),
+        reactions: wrenches_along(&mut p, &m),
         feasible: report.feasible,
         violations: report
             .violations

@@ -325,7 +325,7 @@ fn grid_projection_equals_the_one_point_projection() {
 /// coefficients, and their driven components are the torque coefficients.
 #[test]
 fn grid_wrenches_equal_the_one_point_reaction_coefficients() {
-    use pathdyn_core::robot::batch::{path_coefficients_grid, path_wrenches_grid};
+    use pathdyn_core::robot::batch::{path_coefficients_grid, path_wrenches_along_grid, path_wrenches_grid};
     use pathdyn_core::robot::reactions::{driven_component, path_reaction_coefficients, ReactionWorkspace};
     let mut rng = Rng::new(62);
     for (name, chain) in chains() {
@@ -343,6 +343,16 @@ fn grid_wrenches_equal_the_one_point_reaction_coefficients() {
             let mut w = [vec![[0.0; 6]; len], vec![[0.0; 6]; len], vec![[0.0; 6]; len]];
             let [wa, wb, wc] = &mut w;
             path_wrenches_grid(&chain, &q, &dq, &ddq, [wa, wb, wc]);
+            // Along a motion: the same combination as ReactionCoefficients::wrench, bit for bit.
+            let sdd: Vec<f64> = (0..points).map(|_| rng.uniform(-3.0, 3.0)).collect();
+            let sd2: Vec<f64> = (0..points).map(|_| rng.uniform(0.0, 4.0)).collect();
+            let mut along = vec![[0.0; 6]; len];
+            path_wrenches_along_grid(&chain, &q, &dq, &ddq, &sdd, &sd2, &mut along);
+            for k in 0..len {
+                let (a, b, c, p) = (w[0][k], w[1][k], w[2][k], k / n);
+                let want: [f64; 6] = std::array::from_fn(|r| a[r] * sdd[p] + b[r] * sd2[p] + c[r]);
+                assert_eq!(along[k], want, "{name}: wrench along the motion, entry {k}");
+            }
             let (mut a, mut b, mut c) = (vec![0.0; len], vec![0.0; len], vec![0.0; len]);
             path_coefficients_grid(&chain, &q, &dq, &ddq, &mut a, &mut b, &mut c);
             let mut one = [vec![[0.0; 6]; n], vec![[0.0; 6]; n], vec![[0.0; 6]; n]];

@@ -295,7 +295,12 @@ struct Scratch {
 struct Outputs<'a> {
     torque: Option<[&'a mut [f64]; 3]>,
     wrench: Option<[&'a mut [[f64; 6]]; 3]>,
+    /// The wrenches `alpha sdd + beta sd^2 + gamma` along a motion.
+    along: Option<Along<'a>>,
 }
+
+/// `(sdd, sd^2, w)`: one `sdd` and `sd^2` per point, the wrenches out.
+type Along<'a> = (&'a [f64], &'a [f64], &'a mut [[f64; 6]]);
 
 /// `[force; moment]` as [`crate::robot::reactions`] orders a wrench.
 #[inline(always)]
@@ -305,7 +310,7 @@ fn wrench_lane(f: &F6, k: usize) -> [f64; 6] {
 
 #[inline(always)]
 fn sweep_impl(chain: &Chain, joints: &[JointModel], input: [&[f64]; 3], output: Outputs) {
-    if output.wrench.is_some() {
+    if output.wrench.is_some() || output.along.is_some() {
         sweep_generic::<true>(chain, joints, input, output)
     } else {
         sweep_generic::<false>(chain, joints, input, output)
@@ -326,7 +331,7 @@ fn sweep_generic<const WRENCH: bool>(chain: &Chain, joints: &[JointModel], input
         out: vec![[F::zero(); 3]; n],
         wr: vec![[zero; 3]; if WRENCH { n } else { 0 }],
     };
-    let Outputs { mut torque, mut wrench } = output;
+    let Outputs { mut torque, mut wrench, mut along } = output;
     let mut p0 = 0;
     while p0 < points {
         let lanes = LANES.min(points - p0);
@@ -355,6 +360,13 @@ fn sweep_generic<const WRENCH: bool>(chain: &Chain, joints: &[JointModel], input
                         wb[p] = wrench_lane(&w.wr[j][1], k);
                         wc[p] = wrench_lane(&w.wr[j][2], k);
                     }
+                    if let Some((sdd, sd2, out)) = along.as_mut() {
+                        // As `ReactionCoefficients::wrench`, same operations.
+                        let (a, b, c) =
+                            (wrench_lane(&w.wr[j][0], k), wrench_lane(&w.wr[j][1], k), wrench_lane(&w.wr[j][2], k));
+                        let (u, x) = (sdd[p0 + k], sd2[p0 + k]);
+                        out[p] = std::array::from_fn(|r| a[r] * u + b[r] * x + c[r]);
+                    }
                 }
             }
         }
@@ -381,7 +393,8 @@ fn sweep(chain: &Chain, input: [&[f64]; 3], output: Outputs) {
     let len = input[0].len();
     let same = input.iter().all(|x| x.len() == len)
         && output.torque.as_ref().is_none_or(|t| t.iter().all(|x| x.len() == len))
-        && output.wrench.as_ref().is_none_or(|w| w.iter().all(|x| x.len() == len));
+        && output.wrench.as_ref().is_none_or(|w| w.iter().all(|x| x.len() == len))
+        && output.along.as_ref().is_none_or(|(u, x, w)| w.len() == len && u.len() * n == len && x.len() * n == len);
     assert!(same, "path_coefficients_grid: the inputs and outputs must have the same shape");
     if n == 0 || len == 0 {
         return;
@@ -426,7 +439,7 @@ pub fn path_coefficients_grid(
     b: &mut [f64],
     c: &mut [f64],
 ) {
-    sweep(chain, [q, dq, ddq], Outputs { torque: Some([a, b, c]), wrench: None });
+    sweep(chain, [q, dq, ddq], Outputs { torque: Some([a, b, c]), wrench: None, along: None });
 }
 
 /// The joints' reaction wrenches' coefficients `w = alpha sdd + beta sd^2 + gamma` (row-major `points x n`
@@ -439,7 +452,28 @@ pub fn path_coefficients_grid(
 /// As [`path_coefficients_grid`]; the wrench slices have one entry per
 /// joint and point.
 pub fn path_wrenches_grid(chain: &Chain, q: &[f64], dq: &[f64], ddq: &[f64], wrench: [&mut [[f64; 6]]; 3]) {
-    sweep(chain, [q, dq, ddq], Outputs { torque: None, wrench: Some(wrench) });
+    sweep(chain, [q, dq, ddq], Outputs { torque: None, wrench: Some(wrench), along: None });
+}
+
+/// The joints' reaction wrenches along a motion,
+/// `w = alpha sdd + beta sd^2 + gamma` with one `sdd[i]`, `sd2[i] = sd^2`
+/// per grid point, into `out`
+/// (row-major `points x n`): what [`path_wrenches_grid`] followed by
+/// `ReactionCoefficients::along` gives, bit for bit, without storing the
+/// three coefficient tables.
+///
+/// # Panics
+/// As [`path_coefficients_grid`]; `sdd` and `sd2` have one entry per point.
+pub fn path_wrenches_along_grid(
+    chain: &Chain,
+    q: &[f64],
+    dq: &[f64],
+    ddq: &[f64],
+    sdd: &[f64],
+    sd2: &[f64],
+    out: &mut [[f64; 6]],
+) {
+    sweep(chain, [q, dq, ddq], Outputs { torque: None, wrench: None, along: Some((sdd, sd2, out)) });
 }
 
 #[cfg(test)]
@@ -461,7 +495,12 @@ mod tests {
         let mut o2 = o1.clone();
         let joints: Vec<JointModel> = chain.joints.iter().map(JointModel::new).collect();
         let [a, b, c] = &mut o1[..] else { unreachable!() };
-        sweep_portable(&chain, &joints, [&q, &dq, &ddq], Outputs { torque: Some([a, b, c]), wrench: None });
+        sweep_portable(
+            &chain,
+            &joints,
+            [&q, &dq, &ddq],
+            Outputs { torque: Some([a, b, c]), wrench: None, along: None },
+        );
         let [a, b, c] = &mut o2[..] else { unreachable!() };
         path_coefficients_grid(&chain, &q, &dq, &ddq, a, b, c);
         assert_eq!(o1, o2, "kernel {}", kernel_name());
