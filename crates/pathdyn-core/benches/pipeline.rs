@@ -209,9 +209,14 @@ fn stages(c: &mut Criterion) {
             let mut xmax = vec![0.0; cs.points()];
             g.bench_function(id("polygons+mvc"), |b| {
                 b.iter(|| {
-                    for i in 0..cs.points() {
-                        xmax[i] = builder.build(&cs.rows(i), &mut polys[i]).unwrap();
-                    }
+                    builder.build_set(&cs, &mut polys, &mut xmax).unwrap();
+                    black_box(&xmax);
+                })
+            });
+            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+            g.bench_function(id("polygons+mvc-one-thread"), |b| {
+                b.iter(|| {
+                    one.install(|| builder.build_set(&cs, &mut polys, &mut xmax)).unwrap();
                     black_box(&xmax);
                 })
             });

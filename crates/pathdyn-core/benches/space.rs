@@ -74,6 +74,19 @@ fn bench(cr: &mut Criterion) {
     eprintln!("space bench: {} points, {} rows each, {mean_v:.1} vertices per polygon on average", cs.points(), cs.m());
     cr.bench_function("polygons+mvc 1000 points 7 joints", |bch| {
         bch.iter(|| {
+            builder.build_set(&cs, &mut polys, &mut xmax).unwrap();
+            black_box(&xmax);
+        })
+    });
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
+    cr.bench_function("polygons+mvc one thread 1000 points 7 joints", |bch| {
+        bch.iter(|| {
+            one.install(|| builder.build_set(&cs, &mut polys, &mut xmax)).unwrap();
+            black_box(&xmax);
+        })
+    });
+    cr.bench_function("polygons+mvc row by row 1000 points 7 joints", |bch| {
+        bch.iter(|| {
             for i in 0..cs.points() {
                 xmax[i] = builder.build(&cs.rows(i), &mut polys[i]).unwrap();
             }
@@ -87,14 +100,18 @@ fn bench(cr: &mut Criterion) {
             black_box(&out);
         })
     });
+    cr.bench_function("mvc only one thread 1000 points 7 joints", |bch| {
+        bch.iter(|| {
+            one.install(|| max_velocity_curve(&cs, &mut builder, &mut out)).unwrap();
+            black_box(&out);
+        })
+    });
 }
 
 /// One sweep of polygons (with the MVC each returns) over all points.
 #[inline(never)]
 fn run_polygons(cs: &ConstraintSet, builder: &mut PolygonBuilder, polys: &mut [Polygon], xmax: &mut [f64]) {
-    for i in 0..cs.points() {
-        xmax[i] = builder.build(&cs.rows(i), &mut polys[i]).unwrap();
-    }
+    builder.build_set(cs, polys, xmax).unwrap();
 }
 
 /// One sweep of the MVC alone.

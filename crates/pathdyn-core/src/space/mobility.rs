@@ -138,14 +138,9 @@ impl MobilitySpace {
     pub fn build_with(cs: &ConstraintSet, builder: &mut PolygonBuilder) -> Result<Self, SpaceError> {
         check_shape(cs)?;
         let n = cs.points();
-        let mut polygons = Vec::with_capacity(n);
-        let mut x_max = Vec::with_capacity(n);
-        for i in 0..n {
-            let mut p = Polygon::default();
-            let xm = builder.build(&cs.rows(i), &mut p).map_err(|e| to_space_error(cs, i, e))?;
-            polygons.push(p);
-            x_max.push(xm);
-        }
+        let mut polygons = vec![Polygon::default(); n];
+        let mut x_max = vec![0.0; n];
+        builder.build_set(cs, &mut polygons, &mut x_max).map_err(|(i, e)| to_space_error(cs, i, e))?;
         Ok(Self { s: cs.s.clone(), polygons, x_max })
     }
 }
@@ -160,8 +155,9 @@ pub fn max_velocity_curve(
 ) -> Result<(), SpaceError> {
     check_shape(cs)?;
     out.clear();
-    for i in 0..cs.points() {
-        out.push(builder.max_x(&cs.rows(i)).map_err(|e| to_space_error(cs, i, e))?);
-    }
-    Ok(())
+    out.resize(cs.points(), 0.0);
+    builder.max_x_set(cs, out).map_err(|(i, e)| {
+        out.clear();
+        to_space_error(cs, i, e)
+    })
 }

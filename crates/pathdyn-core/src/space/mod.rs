@@ -8,6 +8,9 @@
 //!   (eq. 14) and the admissible u at a given x (eq. 15).
 //! - [`cuts`]: the seed's own polygon evaluation by vertical cuts (eq. 16),
 //!   an independent check.
+//! - `sweep`: the polygons of a whole constraint set at once
+//!   ([`PolygonBuilder::build_set`], [`PolygonBuilder::max_x_set`]), the
+//!   rows read for many points in one vectorised pass.
 //! - [`mobility`]: all polygons along the path, with errors that name limits.
 //! - [`surface`]: the ruled surfaces (eqs. 17-22) and a triangle mesh of them.
 
@@ -18,6 +21,7 @@ pub mod polygon;
 pub mod reaction_rows;
 pub mod rows;
 pub mod surface;
+mod sweep;
 
 pub use constraints::{ConstraintSet, Limit, RowTag, Side};
 pub use mobility::{ClashingLimit, MobilitySpace, SpaceError};

@@ -102,10 +102,10 @@ pub enum PolygonError {
 
 /// A line `u = p + q x` bounding u.
 #[derive(Clone, Copy, Debug)]
-struct Line {
-    p: f64,
-    q: f64,
-    tag: EdgeTag,
+pub(super) struct Line {
+    pub(super) p: f64,
+    pub(super) q: f64,
+    pub(super) tag: EdgeTag,
 }
 
 impl Line {
@@ -127,6 +127,11 @@ fn cross(a: &Line, b: &Line) -> f64 {
 fn lower_envelope(lines: &mut [Line], hull: &mut Vec<Line>, brk: &mut Vec<f64>) {
     hull.clear();
     brk.clear();
+    if let [l] = lines {
+        // The common case after pruning: one line is the envelope.
+        hull.push(*l);
+        return;
+    }
     // Slope descending; among equal slopes the lowest line first. Ties on
     // both keep the lower row index (stable order for duplicate lines).
     if lines.len() > 1 {
@@ -175,8 +180,8 @@ fn tag_key(t: &EdgeTag) -> (usize, u8) {
 /// at x1) stays above it on the whole interval (both are linear). O(m), and
 /// with the speed limits folded into `[x0, x1]` it usually leaves one to
 /// three lines for the sort.
-fn prune(lines: &mut Vec<Line>, vals: &mut Vec<[f64; 2]>, x0: f64, x1: f64) {
-    if lines.len() <= 2 {
+pub(super) fn prune_lines(lines: &mut Vec<Line>, vals: &mut Vec<[f64; 2]>, x0: f64, x1: f64) {
+    if lines.len() <= 1 {
         return;
     }
     vals.clear();
@@ -204,38 +209,11 @@ fn prune(lines: &mut Vec<Line>, vals: &mut Vec<[f64; 2]>, x0: f64, x1: f64) {
     lines.truncate(w);
 }
 
-/// The lowest line so far at each end of `[x0, x1]`, for dropping lines
-/// online before they are stored.
-struct Best {
-    a: [f64; 2],
-    b: [f64; 2],
-}
-
-impl Best {
-    fn new() -> Self {
-        Self { a: [f64::INFINITY; 2], b: [f64::INFINITY; 2] }
-    }
-
-    /// Record a line; false when it is dominated by the best ones so far.
-    /// Strict domination only, so that among duplicates the first is kept.
-    #[inline]
-    fn offer(&mut self, l: &Line, x0: f64, x1: f64) -> bool {
-        let v = [l.at(x0), l.at(x1)];
-        if (v[0] > self.a[0] && v[1] > self.a[1]) || (v[0] > self.b[0] && v[1] > self.b[1]) {
-            return false;
-        }
-        if v[0] < self.a[0] || (v[0] == self.a[0] && v[1] < self.a[1]) {
-            self.a = v;
-        }
-        if v[1] < self.b[1] || (v[1] == self.b[1] && v[0] < self.b[0]) {
-            self.b = v;
-        }
-        true
-    }
-}
-
 /// Keep only the part of an envelope over `[x0, x1]`.
 fn clip_envelope(hull: &mut Vec<Line>, brk: &mut Vec<f64>, x0: f64, x1: f64) {
+    if brk.is_empty() {
+        return;
+    }
     // Drop lines whose segment ends at or before x0.
     let first = brk.iter().take_while(|&&b| b <= x0).count();
     if first > 0 {
@@ -268,25 +246,30 @@ fn point_rows<'r>(rows: &Rows<'r>) -> impl Iterator<Item = (usize, (f64, f64, f6
 }
 
 /// The folded x bounds and the two envelopes of one point.
-struct Prepared {
-    xlo: f64,
-    xlo_tag: EdgeTag,
-    xhi: f64,
-    xhi_tag: EdgeTag,
+pub(super) struct Prepared {
+    pub(super) xlo: f64,
+    pub(super) xlo_tag: EdgeTag,
+    pub(super) xhi: f64,
+    pub(super) xhi_tag: EdgeTag,
 }
 
 /// Scratch space for building polygons; reuse one across all grid points so
 /// that the hot loop does not allocate.
 #[derive(Clone, Debug)]
 pub struct PolygonBuilder {
-    up: Vec<Line>,
-    low: Vec<Line>,
+    pub(super) up: Vec<Line>,
+    pub(super) low: Vec<Line>,
     hull_u: Vec<Line>,
     brk_u: Vec<f64>,
     hull_l: Vec<Line>,
     brk_l: Vec<f64>,
     ts: Vec<f64>,
+    gs: Vec<f64>,
     vals: Vec<[f64; 2]>,
+    /// Row tables of the whole-set sweep (`sweep.rs`).
+    pub(super) sweep: super::sweep::SweepScratch,
+    /// The sweep runs its portable kernel even where AVX2 is present.
+    pub(super) portable_sweep: bool,
     /// Half-width in u of the box closing a polygon that no limit bounds in u.
     pub u_box: f64,
     /// Height of the box closing a polygon that no limit bounds in x.
@@ -300,9 +283,9 @@ impl Default for PolygonBuilder {
 }
 
 /// Feasible x-range result.
-struct Range {
-    xa: f64,
-    xb: f64,
+pub(super) struct Range {
+    pub(super) xa: f64,
+    pub(super) xb: f64,
 }
 
 impl PolygonBuilder {
@@ -316,7 +299,10 @@ impl PolygonBuilder {
             hull_l: Vec::new(),
             brk_l: Vec::new(),
             ts: Vec::new(),
+            gs: Vec::new(),
             vals: Vec::new(),
+            sweep: Default::default(),
+            portable_sweep: false,
             u_box: DEFAULT_BOX,
             x_box: DEFAULT_BOX,
         }
@@ -353,10 +339,12 @@ impl PolygonBuilder {
                 }
                 continue;
             }
+            // One reciprocal, as the whole-set sweep computes it (`sweep.rs`).
+            let inv = 1.0 / b;
             let (top, top_tag, bot, bot_tag) = if b > 0.0 {
-                ((hi - c) / b, upper, (lo - c) / b, lower)
+                ((hi - c) * inv, upper, (lo - c) * inv, lower)
             } else {
-                ((lo - c) / b, lower, (hi - c) / b, upper)
+                ((lo - c) * inv, lower, (hi - c) * inv, upper)
             };
             if top < xhi {
                 xhi = top;
@@ -374,12 +362,7 @@ impl PolygonBuilder {
                 return Err(PolygonError::Empty(EmptyPolygon { x: xhi.max(0.0), clash: vec![xlo_tag, xhi_tag] }));
             }
         }
-        // Pass 2: the other rows bound u by lines (eq. 15). With x_hi finite,
-        // a line no lower at both ends of [x_lo, x_hi] than the best one
-        // seen so far is dropped at once (see `prune`).
-        let fin = xhi.is_finite();
-        let mut bu = Best::new();
-        let mut bl = Best::new();
+        // Pass 2: the other rows bound u by lines (eq. 15).
         for (k, (a, b, c, lo, hi)) in point_rows(rows) {
             if a == 0.0 || a.abs() <= X_ONLY_REL * b.abs() {
                 continue;
@@ -391,23 +374,24 @@ impl PolygonBuilder {
             let inv = 1.0 / a;
             let q = -b * inv + 0.0;
             let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
-            if ub.is_finite() {
-                let l = Line { p: (ub - c) * inv, q, tag: ub_tag };
-                if !fin || bu.offer(&l, xlo, xhi) {
-                    self.up.push(l);
-                }
-            } else if (a > 0.0 && ub < 0.0) || (a < 0.0 && ub > 0.0) {
-                // hi = -inf or lo = +inf: nothing satisfies this side.
+            // A finite bound gives a finite p. An infinite one gives p = +inf
+            // (no bound on this side) or p = -inf (hi = -inf or lo = +inf:
+            // nothing satisfies this side); so does a bound so large that
+            // p overflows, with the same meaning.
+            let pu = (ub - c) * inv;
+            if pu == f64::NEG_INFINITY {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![ub_tag] }));
             }
-            if lb.is_finite() {
-                // Stored negated: max L = -min(-L).
-                let l = Line { p: (c - lb) * inv, q: -q + 0.0, tag: lb_tag };
-                if !fin || bl.offer(&l, xlo, xhi) {
-                    self.low.push(l);
-                }
-            } else if (a > 0.0 && lb > 0.0) || (a < 0.0 && lb < 0.0) {
+            if pu < f64::INFINITY {
+                self.up.push(Line { p: pu, q, tag: ub_tag });
+            }
+            // Stored negated: max L = -min(-L).
+            let pl = (c - lb) * inv;
+            if pl == f64::NEG_INFINITY {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
+            }
+            if pl < f64::INFINITY {
+                self.low.push(Line { p: pl, q: -q + 0.0, tag: lb_tag });
             }
         }
         if self.up.is_empty() {
@@ -417,9 +401,17 @@ impl PolygonBuilder {
             self.low.push(Line { p: self.u_box, q: 0.0, tag: EdgeTag::Clip });
         }
         if xhi.is_finite() {
-            prune(&mut self.up, &mut self.vals, xlo, xhi);
-            prune(&mut self.low, &mut self.vals, xlo, xhi);
+            prune_lines(&mut self.up, &mut self.vals, xlo, xhi);
+            prune_lines(&mut self.low, &mut self.vals, xlo, xhi);
         }
+        Ok(self.envelopes(Prepared { xlo, xlo_tag, xhi, xhi_tag }))
+    }
+
+    /// From the pruned lines in `up` / `low` and the folded x range: both
+    /// envelopes over `[x_lo, x_hi]`, and the drawing box's top where no row
+    /// bounds x.
+    pub(super) fn envelopes(&mut self, pr: Prepared) -> Prepared {
+        let Prepared { xlo, xlo_tag, mut xhi, xhi_tag } = pr;
         lower_envelope(&mut self.up, &mut self.hull_u, &mut self.brk_u);
         lower_envelope(&mut self.low, &mut self.hull_l, &mut self.brk_l);
         if !xhi.is_finite() {
@@ -442,7 +434,7 @@ impl PolygonBuilder {
         }
         clip_envelope(&mut self.hull_u, &mut self.brk_u, xlo, xhi);
         clip_envelope(&mut self.hull_l, &mut self.brk_l, xlo, xhi);
-        Ok(Prepared { xlo, xlo_tag, xhi, xhi_tag })
+        Prepared { xlo, xlo_tag, xhi, xhi_tag }
     }
 
     #[inline]
@@ -457,8 +449,50 @@ impl PolygonBuilder {
         (-self.hull_l[k].at(x), k)
     }
 
+    /// `range` where each envelope is one line over `[x_lo, x_hi]` (the
+    /// common case): the same steps and operations on the two breakpoints
+    /// `x_lo`, `x_hi`, without the merge.
+    fn range_two_lines(&self, pr: &Prepared) -> Result<Range, PolygonError> {
+        let (a, b) = (self.hull_u[0], self.hull_l[0]);
+        let g = |x: f64| a.at(x) - -b.at(x);
+        let ts = [pr.xlo, pr.xhi];
+        let len = if pr.xhi > pr.xlo { 2 } else { 1 };
+        let (mut best, mut gbest) = (0, f64::NEG_INFINITY);
+        for (k, &t) in ts[..len].iter().enumerate() {
+            let gt = g(t);
+            if gt > gbest {
+                gbest = gt;
+                best = k;
+            }
+        }
+        let xs = ts[best];
+        let scale = 1.0 + a.at(xs).abs() + (-b.at(xs)).abs();
+        if gbest < -EMPTY_REL * scale || gbest.is_nan() {
+            return Err(PolygonError::Empty(self.clash_at(pr, xs)));
+        }
+        if gbest < 0.0 {
+            return Ok(Range { xa: xs, xb: xs });
+        }
+        let bl = Line { p: -b.p, q: -b.q, tag: b.tag };
+        let crossing = |fallback: f64| if a.q != bl.q { cross(&a, &bl) } else { fallback };
+        let mut xa = ts[0];
+        if best == 1 && g(xa) < 0.0 && g(ts[1]) >= 0.0 {
+            let x = crossing(ts[1]);
+            xa = if x.is_finite() { x.clamp(ts[0], ts[1]) } else { ts[1] };
+        }
+        let mut xb = ts[len - 1];
+        if len == 2 && best == 0 && g(xb) < 0.0 && g(ts[0]) >= 0.0 {
+            let x = crossing(ts[0]);
+            xb = if x.is_finite() { x.clamp(ts[0], ts[1]) } else { ts[0] };
+        }
+        Ok(Range { xa, xb: xb.max(xa) })
+    }
+
     /// The x-interval where `min U >= max L` (concave difference).
-    fn range(&mut self, pr: &Prepared) -> Result<Range, PolygonError> {
+    pub(super) fn range(&mut self, pr: &Prepared) -> Result<Range, PolygonError> {
+        if self.brk_u.is_empty() && self.brk_l.is_empty() {
+            return self.range_two_lines(pr);
+        }
         // Merged breakpoints t_0 = xlo < ... < t_K = xhi.
         self.ts.clear();
         self.ts.push(pr.xlo);
@@ -479,12 +513,24 @@ impl PolygonBuilder {
         if pr.xhi > pr.xlo {
             self.ts.push(pr.xhi);
         }
-        let g = |b: &Self, x: f64| b.u_up(x, true).0 - b.u_low(x, true).0;
+        // g = min U - max L at every breakpoint, the segments active right of
+        // it followed along (the breakpoints ascend).
+        self.gs.clear();
+        let (mut iu, mut il) = (0, 0);
+        for &t in &self.ts {
+            while iu < self.brk_u.len() && self.brk_u[iu] <= t {
+                iu += 1;
+            }
+            while il < self.brk_l.len() && self.brk_l[il] <= t {
+                il += 1;
+            }
+            self.gs.push(self.hull_u[iu].at(t) - -self.hull_l[il].at(t));
+        }
+        let gs = &self.gs;
         // Argmax of the concave g over the breakpoints.
         let mut best = 0;
         let mut gbest = f64::NEG_INFINITY;
-        for (k, &t) in self.ts.iter().enumerate() {
-            let gt = g(self, t);
+        for (k, &gt) in gs.iter().enumerate() {
             if gt > gbest {
                 gbest = gt;
                 best = k;
@@ -500,10 +546,10 @@ impl PolygonBuilder {
         }
         // Lower end: first breakpoint interval where g turns non-negative.
         let mut xa = self.ts[0];
-        if g(self, xa) < 0.0 {
+        if gs[0] < 0.0 {
             for k in 0..best {
                 let (t0, t1) = (self.ts[k], self.ts[k + 1]);
-                if g(self, t1) >= 0.0 {
+                if gs[k + 1] >= 0.0 {
                     let mid = 0.5 * (t0 + t1);
                     let a = self.hull_u[seg(&self.brk_u, mid, true)];
                     let b = self.hull_l[seg(&self.brk_l, mid, true)];
@@ -516,10 +562,10 @@ impl PolygonBuilder {
         }
         let last = self.ts.len() - 1;
         let mut xb = self.ts[last];
-        if g(self, xb) < 0.0 {
+        if gs[last] < 0.0 {
             for k in (best..last).rev() {
                 let (t0, t1) = (self.ts[k], self.ts[k + 1]);
-                if g(self, t0) >= 0.0 {
+                if gs[k] >= 0.0 {
                     let mid = 0.5 * (t0 + t1);
                     let a = self.hull_u[seg(&self.brk_u, mid, true)];
                     let b = self.hull_l[seg(&self.brk_l, mid, true)];
@@ -561,57 +607,73 @@ impl PolygonBuilder {
         out.edges.clear();
         out.unbounded = false;
         let pr = self.prepare(rows)?;
-        let Range { xa, xb } = self.range(&pr)?;
-        let v = &mut out.vertices;
-        let e = &mut out.edges;
+        let r = self.range(&pr)?;
+        Ok(self.assemble(&pr, r, out))
+    }
+
+    /// The polygon's vertices and edges from the envelopes and its x range
+    /// into `out` (cleared by the caller); returns the MVC as `build` does.
+    pub(super) fn assemble(&self, pr: &Prepared, r: Range, out: &mut Polygon) -> f64 {
+        let Range { xa, xb } = r;
+        let (v, e) = (&mut out.vertices, &mut out.edges);
+        // Each vertex with its outgoing edge, counter-clockwise; of a run of
+        // equal vertices the first is kept with the last one's edge.
+        let mut put = |p: [f64; 2], t: EdgeTag| match v.last() {
+            Some(&last) if same(last, p) => *e.last_mut().expect("one edge per vertex") = t,
+            _ => {
+                v.push(p);
+                e.push(t);
+            }
+        };
         // Bottom.
         let (ul, _) = self.u_low(xa, true);
         let (uu, ku) = self.u_up(xa, true);
         if xa <= pr.xlo && uu > ul {
-            v.push([ul, xa]);
-            e.push(pr.xlo_tag);
-            v.push([uu, xa]);
+            put([ul, xa], pr.xlo_tag);
+            put([uu, xa], self.hull_u[ku].tag);
         } else {
-            v.push([0.5 * (ul + uu), xa]);
+            put([0.5 * (ul + uu), xa], self.hull_u[ku].tag);
         }
         // Right chain, upwards.
-        e.push(self.hull_u[ku].tag);
         for k in ku..self.brk_u.len() {
             let b = self.brk_u[k];
             if b >= xb {
                 break;
             }
             if b > xa {
-                v.push([self.hull_u[k + 1].at(b), b]);
-                e.push(self.hull_u[k + 1].tag);
+                put([self.hull_u[k + 1].at(b), b], self.hull_u[k + 1].tag);
             }
         }
         // Top.
         let (ul, kl) = self.u_low(xb, false);
         let (uu, _) = self.u_up(xb, false);
         if xb >= pr.xhi && uu > ul {
-            v.push([uu, xb]);
-            e.push(pr.xhi_tag);
-            v.push([ul, xb]);
+            put([uu, xb], pr.xhi_tag);
+            put([ul, xb], self.hull_l[kl].tag);
         } else {
-            v.push([0.5 * (ul + uu), xb]);
+            put([0.5 * (ul + uu), xb], self.hull_l[kl].tag);
         }
         // Left chain, downwards.
-        e.push(self.hull_l[kl].tag);
         for k in (0..kl).rev() {
             let b = self.brk_l[k];
             if b <= xa {
                 break;
             }
             if b < xb {
-                v.push([-self.hull_l[k].at(b), b]);
-                e.push(self.hull_l[k].tag);
+                put([-self.hull_l[k].at(b), b], self.hull_l[k].tag);
             }
         }
-        debug_assert_eq!(v.len(), e.len());
-        dedup(v, e);
+        // The last vertices may equal the first (the cycle closes there).
+        while v.len() > 1 && same(v[v.len() - 1], v[0]) {
+            v.pop();
+            e.pop();
+        }
         out.unbounded = out.edges.contains(&EdgeTag::Clip);
-        Ok(if xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip { f64::INFINITY } else { xb })
+        if xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip {
+            f64::INFINITY
+        } else {
+            xb
+        }
     }
 
     /// The largest admissible x at this point (eq. 14, the maximum velocity
@@ -630,28 +692,6 @@ impl PolygonBuilder {
 fn same(a: [f64; 2], b: [f64; 2]) -> bool {
     (a[0] - b[0]).abs() <= VERTEX_MERGE_REL * (1.0 + a[0].abs())
         && (a[1] - b[1]).abs() <= VERTEX_MERGE_REL * (1.0 + a[1].abs())
-}
-
-/// Drop zero-length edges: of a run of equal vertices keep the first, with
-/// the outgoing edge of the last.
-fn dedup(v: &mut Vec<[f64; 2]>, e: &mut Vec<EdgeTag>) {
-    let n = v.len();
-    let mut w = 0;
-    for k in 0..n {
-        if w > 0 && same(v[w - 1], v[k]) {
-            e[w - 1] = e[k];
-        } else {
-            v[w] = v[k];
-            e[w] = e[k];
-            w += 1;
-        }
-    }
-    v.truncate(w);
-    e.truncate(w);
-    while v.len() > 1 && same(v[v.len() - 1], v[0]) {
-        v.pop();
-        e.pop();
-    }
 }
 
 /// The admissible `u` at a given `x` and which row sides bound it.

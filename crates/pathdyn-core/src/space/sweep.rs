@@ -1,0 +1,599 @@
+//! The polygons (§3.1, eqs. 13-15) and the maximum velocity curve (eq. 14)
+//! of a whole [`ConstraintSet`] in one sweep.
+//!
+//! The row-by-row builder ([`PolygonBuilder::build`]) reads each row, tests
+//! its kind and turns it into bounds one at a time; that reading costs more
+//! than the rest of the polygon. Here each point's rows are read four at a
+//! time, with no branch per row (AVX2, chosen at run time; a portable build
+//! of the same steps elsewhere):
+//!
+//! - a row with `alpha != 0` becomes its two bounding lines of eq. (15),
+//!   `u <= p_up + q x` and `-u <= p_low - q x` (a missing side is marked
+//!   NaN, which no comparison selects);
+//! - a row in x only (eq. 13 right, eq. 14) becomes its bounds on x, folded
+//!   into `[x_lo, x_hi]` on the way.
+//!
+//! Then every line is evaluated at both ends of `[x_lo, x_hi]` and the lines
+//! that cannot bound the polygon there are dropped (as `prune_lines` in the
+//! row-by-row builder: a line no lower than the lowest line at one end at
+//! both ends stays above it over the whole interval), again four rows per
+//! instruction, into a bit mask. The few lines left go through the
+//! row-by-row builder's own envelope, range and vertex code.
+//!
+//! The arithmetic of every bound, line and value is the row-by-row
+//! builder's, operation for operation (no fused multiply-add), and the lines
+//! left are the same ones in the same order, so both give the same polygons
+//! bit for bit (tested, with both kernels). A point whose rows the sweep
+//! does not read plainly (a coefficient not finite, a NaN bound, a bound
+//! infinite on the wrong side, a row `lo <= gamma <= hi` in nothing that
+//! fails, x bounds that clash) is built by the row-by-row builder, which
+//! returns the error it names.
+//!
+//! Large sets are split into one run of points per thread of rayon's pool;
+//! the points are independent, so the split changes nothing in the result.
+
+use super::constraints::{ConstraintSet, Side};
+use super::polygon::{EdgeTag, Line, Polygon, PolygonBuilder, PolygonError, EMPTY_REL, X_ONLY_REL};
+
+/// Lanes of the vector passes (four f64 fill an AVX2 register).
+const W: usize = 4;
+
+/// One point's lines, entry `row` (padded to a multiple of [`W`]).
+#[derive(Clone, Debug, Default)]
+pub(super) struct SweepScratch {
+    /// `p` of the upper line `u <= p + q x` of a row (NaN: none).
+    pu: Vec<f64>,
+    /// Its slope `q`.
+    qu: Vec<f64>,
+    /// `p` of the lower line, stored negated: `-u <= p + q x` (NaN: none).
+    pl: Vec<f64>,
+    /// Its slope.
+    ql: Vec<f64>,
+}
+
+impl SweepScratch {
+    fn resize(&mut self, len: usize) {
+        for v in [&mut self.pu, &mut self.qu, &mut self.pl, &mut self.ql] {
+            v.clear();
+            v.resize(len, f64::NAN);
+        }
+    }
+}
+
+/// The x bounds of one point folded, and whether its rows read plainly.
+#[derive(Clone, Copy, Debug)]
+struct Fold {
+    /// Smallest upper bound on x and its row (`usize::MAX`: none).
+    xhi: f64,
+    khi: usize,
+    /// Largest lower bound on x and its row; `+inf` when a row does not
+    /// read plainly.
+    xb: f64,
+    klo: usize,
+}
+
+/// One row as bounds (see the module doc); the same operations as
+/// `PolygonBuilder::prepare`. With `d` the coefficient divided by (`alpha`
+/// for a row in u, `beta` for a row in x only) and `(ub, lb) = (hi, lo)` for
+/// `d > 0`, `(lo, hi)` otherwise, one pair `(ub - gamma) / d`,
+/// `(gamma - lb) / d` is the row's two lines' `p` in the first case and its
+/// bounds `x <= ...`, `-x <= ...` in the second. Returns
+/// `(pu, qu, pl, ql, xt, xb)`.
+#[inline(always)]
+fn read_row(a: f64, b: f64, c: f64, lo: f64, hi: f64) -> [f64; 6] {
+    const INF: f64 = f64::INFINITY;
+    // a, b, c all finite exactly when this sum of zeros is 0.
+    let finite = a * 0.0 + b * 0.0 + c * 0.0 == 0.0;
+    let nan_bound = lo.is_nan() || hi.is_nan();
+    let x_only = a == 0.0 || a.abs() <= X_ONLY_REL * b.abs();
+    let d = if x_only { b } else { a };
+    let inv = 1.0 / d;
+    let (ub, lb) = if d > 0.0 { (hi, lo) } else { (lo, hi) };
+    let q = -b * inv + 0.0;
+    let up = (ub - c) * inv;
+    let lp = (c - lb) * inv;
+    let b_zero = b == 0.0;
+    let slack = EMPTY_REL * (1.0 + c.abs());
+    let violated = c > hi + slack || c < lo - slack;
+    let wrong_side = up == -INF || lp == -INF;
+    let plain = finite && !nan_bound && if x_only { !(b_zero && violated) } else { !wrong_side };
+    let line = !x_only;
+    let x_bound = x_only && !b_zero;
+    [
+        if line && up < INF { up } else { f64::NAN },
+        if line { q } else { 0.0 },
+        if line && lp < INF { lp } else { f64::NAN },
+        if line { -q + 0.0 } else { 0.0 },
+        if x_bound { up } else { INF },
+        if !plain {
+            INF
+        } else if x_bound {
+            -lp
+        } else {
+            -INF
+        },
+    ]
+}
+
+/// One point's rows into the line tables (`W`-padded) and its folded x
+/// bounds, row by row.
+fn read_point_portable(rows: [&[f64]; 5], t: &mut SweepScratch) -> Fold {
+    let [a, b, c, lo, hi] = rows;
+    let mut f = Fold { xhi: f64::INFINITY, khi: usize::MAX, xb: f64::NEG_INFINITY, klo: usize::MAX };
+    for k in 0..a.len() {
+        let [pu, qu, pl, ql, xt, xb] = read_row(a[k], b[k], c[k], lo[k], hi[k]);
+        (t.pu[k], t.qu[k], t.pl[k], t.ql[k]) = (pu, qu, pl, ql);
+        if xt < f.xhi {
+            (f.xhi, f.khi) = (xt, k);
+        }
+        if xb > f.xb {
+            (f.xb, f.klo) = (xb, k);
+        }
+    }
+    f
+}
+
+/// The lines of one chain that can bound the polygon over `[x0, x1]`
+/// (`prune`), row by row: into `out` in row order, the drawing box's line
+/// where there are none. Lines are the rows with `p` not NaN.
+fn chain_lines_portable(p: &[f64], q: &[f64], x0: f64, x1: f64, out: &mut Vec<Line>, tag: &dyn Fn(usize) -> EdgeTag) {
+    out.clear();
+    for k in (0..p.len()).filter(|&k| !p[k].is_nan()) {
+        out.push(Line { p: p[k], q: q[k], tag: tag(k) });
+    }
+    if x1.is_finite() {
+        super::polygon::prune_lines(out, &mut Vec::new(), x0, x1);
+    }
+}
+
+/// The same two steps in AVX2, four rows per instruction. Every value is
+/// computed by the same IEEE operations as in the portable code (no fused
+/// multiply-add), so both give the same bits.
+#[cfg(target_arch = "x86_64")]
+mod avx2 {
+    use super::{Fold, SweepScratch, W};
+    use crate::space::polygon::{EMPTY_REL, X_ONLY_REL};
+    use std::arch::x86_64::*;
+
+    /// `read_point_portable` for `m` rows (`t` padded to a multiple of 4).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; the five row slices hold `m` entries and the
+    /// tables at least `m` rounded up to 4.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn read_point(rows: [&[f64]; 5], t: &mut SweepScratch) -> Fold {
+        let m = rows[0].len();
+        let zero = _mm256_setzero_pd();
+        let ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        let sign = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MIN));
+        let inf = _mm256_set1_pd(f64::INFINITY);
+        let ninf = _mm256_set1_pd(f64::NEG_INFINITY);
+        let nan = _mm256_set1_pd(f64::NAN);
+        let one = _mm256_set1_pd(1.0);
+        let xrel = _mm256_set1_pd(X_ONLY_REL);
+        let erel = _mm256_set1_pd(EMPTY_REL);
+        let (mut bt, mut it) = (inf, _mm256_set1_pd(-1.0));
+        let (mut bb, mut ib) = (ninf, _mm256_set1_pd(-1.0));
+        let mut kv = _mm256_set_pd(3.0, 2.0, 1.0, 0.0);
+        let four = _mm256_set1_pd(4.0);
+        let chunks = m.div_ceil(W);
+        for ch in 0..chunks {
+            let k = ch * W;
+            let load = |s: &[f64]| {
+                if k + W <= m {
+                    _mm256_loadu_pd(s.as_ptr().add(k))
+                } else {
+                    // Rows past the end read as 0 <= 0 <= 0: x only, no bound.
+                    let r = (m - k) as i64;
+                    let mask = _mm256_set_epi64x(
+                        if r > 3 { -1 } else { 0 },
+                        if r > 2 { -1 } else { 0 },
+                        if r > 1 { -1 } else { 0 },
+                        -1,
+                    );
+                    _mm256_maskload_pd(s.as_ptr().add(k), mask)
+                }
+            };
+            let (a, b, c, lo, hi) = (load(rows[0]), load(rows[1]), load(rows[2]), load(rows[3]), load(rows[4]));
+            let sum =
+                _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a, zero), _mm256_mul_pd(b, zero)), _mm256_mul_pd(c, zero));
+            let finite = _mm256_cmp_pd::<_CMP_EQ_OQ>(sum, zero);
+            let nan_bound = _mm256_cmp_pd::<_CMP_UNORD_Q>(lo, hi);
+            let x_only = _mm256_or_pd(
+                _mm256_cmp_pd::<_CMP_EQ_OQ>(a, zero),
+                _mm256_cmp_pd::<_CMP_LE_OQ>(_mm256_and_pd(a, abs), _mm256_mul_pd(xrel, _mm256_and_pd(b, abs))),
+            );
+            let d = _mm256_blendv_pd(a, b, x_only);
+            let inv = _mm256_div_pd(one, d);
+            let pos = _mm256_cmp_pd::<_CMP_GT_OQ>(d, zero);
+            let ub = _mm256_blendv_pd(lo, hi, pos);
+            let lb = _mm256_blendv_pd(hi, lo, pos);
+            let q = _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(b, sign), inv), zero);
+            let up = _mm256_mul_pd(_mm256_sub_pd(ub, c), inv);
+            let lp = _mm256_mul_pd(_mm256_sub_pd(c, lb), inv);
+            let b_zero = _mm256_cmp_pd::<_CMP_EQ_OQ>(b, zero);
+            let constant = _mm256_and_pd(x_only, b_zero);
+            // Rows `lo <= gamma <= hi` (the padding among them) are rare
+            // but for the padding: test them only where there are some.
+            let bad_x = if _mm256_movemask_pd(constant) == 0 {
+                zero
+            } else {
+                let slack = _mm256_mul_pd(erel, _mm256_add_pd(one, _mm256_and_pd(c, abs)));
+                let violated = _mm256_or_pd(
+                    _mm256_cmp_pd::<_CMP_GT_OQ>(c, _mm256_add_pd(hi, slack)),
+                    _mm256_cmp_pd::<_CMP_LT_OQ>(c, _mm256_sub_pd(lo, slack)),
+                );
+                _mm256_and_pd(constant, violated)
+            };
+            let wrong = _mm256_or_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(up, ninf), _mm256_cmp_pd::<_CMP_EQ_OQ>(lp, ninf));
+            let bad_line = _mm256_andnot_pd(x_only, wrong);
+            let not_plain =
+                _mm256_or_pd(_mm256_or_pd(_mm256_andnot_pd(finite, ones), nan_bound), _mm256_or_pd(bad_x, bad_line));
+            let line = _mm256_andnot_pd(x_only, ones);
+            let pu = _mm256_blendv_pd(nan, up, _mm256_and_pd(line, _mm256_cmp_pd::<_CMP_LT_OQ>(up, inf)));
+            let pl = _mm256_blendv_pd(nan, lp, _mm256_and_pd(line, _mm256_cmp_pd::<_CMP_LT_OQ>(lp, inf)));
+            let qu = _mm256_and_pd(q, line);
+            let ql = _mm256_and_pd(_mm256_add_pd(_mm256_xor_pd(q, sign), zero), line);
+            let x_bound = _mm256_andnot_pd(b_zero, x_only);
+            let xt = _mm256_blendv_pd(inf, up, x_bound);
+            let xb = _mm256_blendv_pd(_mm256_blendv_pd(ninf, _mm256_xor_pd(lp, sign), x_bound), inf, not_plain);
+            _mm256_storeu_pd(t.pu.as_mut_ptr().add(k), pu);
+            _mm256_storeu_pd(t.qu.as_mut_ptr().add(k), qu);
+            _mm256_storeu_pd(t.pl.as_mut_ptr().add(k), pl);
+            _mm256_storeu_pd(t.ql.as_mut_ptr().add(k), ql);
+            // First strict minimum / maximum per lane.
+            let lt = _mm256_cmp_pd::<_CMP_LT_OQ>(xt, bt);
+            bt = _mm256_blendv_pd(bt, xt, lt);
+            it = _mm256_blendv_pd(it, kv, lt);
+            let gt = _mm256_cmp_pd::<_CMP_GT_OQ>(xb, bb);
+            bb = _mm256_blendv_pd(bb, xb, gt);
+            ib = _mm256_blendv_pd(ib, kv, gt);
+            kv = _mm256_add_pd(kv, four);
+        }
+        let (mut vt, mut vit, mut vb, mut vib) = ([0.0; W], [0.0; W], [0.0; W], [0.0; W]);
+        _mm256_storeu_pd(vt.as_mut_ptr(), bt);
+        _mm256_storeu_pd(vit.as_mut_ptr(), it);
+        _mm256_storeu_pd(vb.as_mut_ptr(), bb);
+        _mm256_storeu_pd(vib.as_mut_ptr(), ib);
+        let mut f = Fold { xhi: f64::INFINITY, khi: usize::MAX, xb: f64::NEG_INFINITY, klo: usize::MAX };
+        for l in 0..W {
+            if vit[l] >= 0.0 {
+                let k = vit[l] as usize;
+                if vt[l] < f.xhi || (vt[l] == f.xhi && k < f.khi) {
+                    (f.xhi, f.khi) = (vt[l], k);
+                }
+            }
+            if vib[l] >= 0.0 {
+                let k = vib[l] as usize;
+                if vb[l] > f.xb || (vb[l] == f.xb && k < f.klo) {
+                    (f.xb, f.klo) = (vb[l], k);
+                }
+            }
+        }
+        f
+    }
+
+    /// Of the lines `p + q x` (`p` NaN: no line) over `[x0, x1]` (finite),
+    /// the bit mask of those `prune` keeps: the first lexicographic minimum
+    /// of `(value at x0, value at x1)`, that of `(value at x1, value at
+    /// x0)`, and every line below both of them at the other end.
+    ///
+    /// # Safety
+    /// AVX2; `p`, `q` padded to a multiple of 4, at most 64 entries.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn prune_mask(p: &[f64], q: &[f64], x0: f64, x1: f64) -> u64 {
+        let n = p.len();
+        debug_assert!(n % W == 0 && n <= 64 && q.len() >= n);
+        let (vx0, vx1) = (_mm256_set1_pd(x0), _mm256_set1_pd(x1));
+        let inf = _mm256_set1_pd(f64::INFINITY);
+        let (pp, qp) = (p.as_ptr(), q.as_ptr());
+        let at = |k: usize| {
+            let p = _mm256_loadu_pd(pp.add(k));
+            let q = _mm256_loadu_pd(qp.add(k));
+            (_mm256_add_pd(p, _mm256_mul_pd(q, vx0)), _mm256_add_pd(p, _mm256_mul_pd(q, vx1)))
+        };
+        // Per lane: the minimum at x0 and, among the lines at that minimum,
+        // the lowest value at x1 (and the same with the ends swapped). NaN
+        // (no line) never wins: its comparisons are false and `min` returns
+        // its second operand when one is NaN.
+        let (mut m0, mut a1, mut m1, mut b0) = (inf, inf, inf, inf);
+        let mut k = 0;
+        while k < n {
+            let (v0, v1) = at(k);
+            let (lt0, eq0) = (_mm256_cmp_pd::<_CMP_LT_OQ>(v0, m0), _mm256_cmp_pd::<_CMP_EQ_OQ>(v0, m0));
+            a1 = _mm256_blendv_pd(_mm256_blendv_pd(a1, _mm256_min_pd(v1, a1), eq0), v1, lt0);
+            m0 = _mm256_min_pd(v0, m0);
+            let (lt1, eq1) = (_mm256_cmp_pd::<_CMP_LT_OQ>(v1, m1), _mm256_cmp_pd::<_CMP_EQ_OQ>(v1, m1));
+            b0 = _mm256_blendv_pd(_mm256_blendv_pd(b0, _mm256_min_pd(v0, b0), eq1), v0, lt1);
+            m1 = _mm256_min_pd(v1, m1);
+            k += W;
+        }
+        let (m0, a1) = lexi_min(m0, a1);
+        let (m1, b0) = lexi_min(m1, b0);
+        let (m0, a1, m1, b0) = (_mm256_set1_pd(m0), _mm256_set1_pd(a1), _mm256_set1_pd(m1), _mm256_set1_pd(b0));
+        // Keep: below the x0-best at x1 and below the x1-best at x0; and the
+        // first line of each best pair.
+        let (mut keep, mut best0, mut best1) = (0u64, 0u64, 0u64);
+        let mut k = 0;
+        while k < n {
+            let (v0, v1) = at(k);
+            let below = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(v1, a1), _mm256_cmp_pd::<_CMP_LT_OQ>(v0, b0));
+            let is0 = _mm256_and_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(v0, m0), _mm256_cmp_pd::<_CMP_EQ_OQ>(v1, a1));
+            let is1 = _mm256_and_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(v1, m1), _mm256_cmp_pd::<_CMP_EQ_OQ>(v0, b0));
+            keep |= (_mm256_movemask_pd(below) as u64) << k;
+            best0 |= (_mm256_movemask_pd(is0) as u64) << k;
+            best1 |= (_mm256_movemask_pd(is1) as u64) << k;
+            k += W;
+        }
+        keep | (best0 & best0.wrapping_neg()) | (best1 & best1.wrapping_neg())
+    }
+
+    /// The lanes' smallest `v` and, among the lanes at it, the smallest `w`.
+    #[inline(always)]
+    unsafe fn lexi_min(v: __m256d, w: __m256d) -> (f64, f64) {
+        let (mut a, mut b) = ([0.0; W], [0.0; W]);
+        _mm256_storeu_pd(a.as_mut_ptr(), v);
+        _mm256_storeu_pd(b.as_mut_ptr(), w);
+        let (mut x, mut y) = (a[0], b[0]);
+        for l in 1..W {
+            if a[l] < x {
+                (x, y) = (a[l], b[l]);
+            } else if a[l] == x && b[l] < y {
+                y = b[l];
+            }
+        }
+        (x, y)
+    }
+}
+
+/// What to produce at each point.
+enum Out<'o> {
+    Polygons { polygons: &'o mut [Polygon], x_max: &'o mut [f64] },
+    MaxX(&'o mut [f64]),
+}
+
+/// Which kernels run.
+#[derive(Clone, Copy, PartialEq)]
+enum Kernel {
+    Portable,
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+}
+
+/// Row entries (points times rows) below which a sweep stays on one
+/// thread: about 20 us of work, against a few us to start a task on another
+/// thread and join it.
+const PARALLEL_MIN_ENTRIES: usize = 8192;
+
+fn kernel() -> Kernel {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        return Kernel::Avx2;
+    }
+    Kernel::Portable
+}
+
+/// The sweep: points split into one contiguous run per thread of rayon's
+/// pool where the set is large enough, each run with a builder of its own
+/// (the points are independent, so the result does not depend on the
+/// split). The error is that of the first point in grid order.
+fn sweep(b: &mut PolygonBuilder, cs: &ConstraintSet, out: Out<'_>) -> Result<(), (usize, PolygonError)> {
+    let kernel = if b.portable_sweep { Kernel::Portable } else { kernel() };
+    let n = cs.points();
+    let threads = rayon::current_num_threads();
+    if threads < 2 || n < 2 || n * cs.m() < PARALLEL_MIN_ENTRIES {
+        return run(b, cs, kernel, out, 0..n);
+    }
+    use rayon::prelude::*;
+    let chunk = n.div_ceil(threads);
+    let fresh = || {
+        let mut c = PolygonBuilder::new();
+        (c.u_box, c.x_box, c.portable_sweep) = (b.u_box, b.x_box, b.portable_sweep);
+        c
+    };
+    let results: Vec<Result<(), (usize, PolygonError)>> = match out {
+        Out::Polygons { polygons, x_max } => polygons
+            .par_chunks_mut(chunk)
+            .zip(x_max.par_chunks_mut(chunk))
+            .enumerate()
+            .map(|(c, (polygons, x_max))| {
+                let (i0, len) = (c * chunk, polygons.len());
+                run(&mut fresh(), cs, kernel, Out::Polygons { polygons, x_max }, i0..i0 + len)
+            })
+            .collect(),
+        Out::MaxX(x_max) => x_max
+            .par_chunks_mut(chunk)
+            .enumerate()
+            .map(|(c, x)| {
+                let i0 = c * chunk;
+                let len = x.len();
+                run(&mut fresh(), cs, kernel, Out::MaxX(x), i0..i0 + len)
+            })
+            .collect(),
+    };
+    // Runs are in grid order: the first error is the first point's.
+    results.into_iter().find(|r| r.is_err()).unwrap_or(Ok(()))
+}
+
+/// Points `range` of the sweep, outputs indexed from the range's start.
+fn run(
+    b: &mut PolygonBuilder,
+    cs: &ConstraintSet,
+    kernel: Kernel,
+    mut out: Out<'_>,
+    range: std::ops::Range<usize>,
+) -> Result<(), (usize, PolygonError)> {
+    let mut t = std::mem::take(&mut b.sweep);
+    t.resize(cs.m().div_ceil(W) * W);
+    let mut result = Ok(());
+    let i0 = range.start;
+    for i in range {
+        if let Err(e) = point(b, cs, &mut t, kernel, &mut out, i, i - i0) {
+            result = Err((i, e));
+            break;
+        }
+    }
+    b.sweep = t;
+    result
+}
+
+/// One point: fold, lines, then the row-by-row builder's envelope code; or
+/// the row-by-row builder itself where the sweep does not read the rows
+/// plainly.
+#[inline(always)]
+fn point(
+    b: &mut PolygonBuilder,
+    cs: &ConstraintSet,
+    t: &mut SweepScratch,
+    kernel: Kernel,
+    out: &mut Out<'_>,
+    i: usize,
+    slot: usize,
+) -> Result<(), PolygonError> {
+    let m = cs.m();
+    let g = i * m..(i + 1) * m;
+    let rows = [&cs.alpha[g.clone()], &cs.beta[g.clone()], &cs.gamma[g.clone()], &cs.lo[g.clone()], &cs.hi[g]];
+    let f = match kernel {
+        Kernel::Portable => read_point_portable(rows, t),
+        // SAFETY: AVX2 was detected; the rows hold m entries, the tables m
+        // rounded up to 4 (`sweep`).
+        #[cfg(target_arch = "x86_64")]
+        Kernel::Avx2 => unsafe { avx2::read_point(rows, t) },
+    };
+    let Fold { xhi, khi, xb, klo } = f;
+    // Plain rows and x bounds that do not clash (or meet within rounding);
+    // anything else, NaN included, goes to the row-by-row builder.
+    let plain = xb < f64::INFINITY && xb.max(0.0) <= xhi;
+    if !plain {
+        return row_by_row(b, cs, out, i, slot);
+    }
+    let (alpha, beta) = (rows[0], rows[1]);
+    let (xlo, xlo_tag) = if xb > 0.0 {
+        (xb, EdgeTag::Row { row: klo, side: if beta[klo] > 0.0 { Side::Lower } else { Side::Upper } })
+    } else {
+        (0.0, EdgeTag::XMin)
+    };
+    let xhi_tag = if khi == usize::MAX {
+        EdgeTag::Clip
+    } else {
+        EdgeTag::Row { row: khi, side: if beta[khi] > 0.0 { Side::Upper } else { Side::Lower } }
+    };
+    let side = |k: usize, up: bool| {
+        let upper = (alpha[k] > 0.0) == up;
+        EdgeTag::Row { row: k, side: if upper { Side::Upper } else { Side::Lower } }
+    };
+    let mut up = std::mem::take(&mut b.up);
+    let mut low = std::mem::take(&mut b.low);
+    for (p, q, lines, is_up) in [(&t.pu, &t.qu, &mut up, true), (&t.pl, &t.ql, &mut low, false)] {
+        let vector = kernel != Kernel::Portable && xhi.is_finite() && p.len() <= 64;
+        if vector {
+            #[cfg(target_arch = "x86_64")]
+            {
+                // SAFETY: AVX2 was detected; the tables are padded to a
+                // multiple of 4 and hold at most 64 entries.
+                let mut bits = unsafe { avx2::prune_mask(p, q, xlo, xhi) };
+                lines.clear();
+                while bits != 0 {
+                    let k = bits.trailing_zeros() as usize;
+                    lines.push(Line { p: p[k], q: q[k], tag: side(k, is_up) });
+                    bits &= bits - 1;
+                }
+            }
+        } else {
+            chain_lines_portable(&p[..m], &q[..m], xlo, xhi, lines, &|k| side(k, is_up));
+        }
+        if lines.is_empty() {
+            lines.push(Line { p: b.u_box, q: 0.0, tag: EdgeTag::Clip });
+        }
+    }
+    b.up = up;
+    b.low = low;
+    let pr = b.envelopes(super::polygon::Prepared { xlo, xlo_tag, xhi, xhi_tag });
+    let r = b.range(&pr)?;
+    match out {
+        Out::Polygons { polygons, x_max } => {
+            let p = &mut polygons[slot];
+            p.vertices.clear();
+            p.edges.clear();
+            p.unbounded = false;
+            x_max[slot] = b.assemble(&pr, r, p);
+        }
+        Out::MaxX(x) => {
+            x[slot] = if r.xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip { f64::INFINITY } else { r.xb };
+        }
+    }
+    Ok(())
+}
+
+#[cold]
+#[inline(never)]
+fn row_by_row(
+    b: &mut PolygonBuilder,
+    cs: &ConstraintSet,
+    out: &mut Out<'_>,
+    i: usize,
+    slot: usize,
+) -> Result<(), PolygonError> {
+    match out {
+        Out::Polygons { polygons, x_max } => {
+            x_max[slot] = b.build(&cs.rows(i), &mut polygons[slot])?;
+        }
+        Out::MaxX(x) => x[slot] = b.max_x(&cs.rows(i))?,
+    }
+    Ok(())
+}
+
+impl PolygonBuilder {
+    /// Which kernel the whole-set sweeps run here: `"avx2"` or `"portable"`.
+    pub fn sweep_kernel(&self) -> &'static str {
+        match if self.portable_sweep { Kernel::Portable } else { kernel() } {
+            Kernel::Portable => "portable",
+            #[cfg(target_arch = "x86_64")]
+            Kernel::Avx2 => "avx2",
+        }
+    }
+
+    /// Run the whole-set sweeps with the portable kernel even where AVX2 is
+    /// present (both give the same bits; for tests and benchmarks).
+    pub fn force_portable_sweep(&mut self, yes: bool) {
+        self.portable_sweep = yes;
+    }
+
+    /// The polygon and its largest x (the maximum velocity curve squared,
+    /// eq. 14) at every grid point of `cs`, into `polygons[i]` and
+    /// `x_max[i]` (both of length N; the polygons' vectors are reused): the
+    /// same result as [`PolygonBuilder::build`] at each point, bit for bit.
+    /// The first point without a polygon stops the sweep: `Err((i, why))`.
+    ///
+    /// # Panics
+    /// If the arrays of `cs` do not hold N*m entries or the outputs N.
+    pub fn build_set(
+        &mut self,
+        cs: &ConstraintSet,
+        polygons: &mut [Polygon],
+        x_max: &mut [f64],
+    ) -> Result<(), (usize, PolygonError)> {
+        assert!(polygons.len() == x_max.len(), "build_set: {} polygons for {} x_max", polygons.len(), x_max.len());
+        check(cs, x_max.len());
+        sweep(self, cs, Out::Polygons { polygons, x_max })
+    }
+
+    /// The largest admissible x (eq. 14) at every grid point of `cs` into
+    /// `x_max` (length N): [`PolygonBuilder::max_x`] at each point, bit for
+    /// bit. The first point without a polygon stops the sweep.
+    ///
+    /// # Panics
+    /// As [`PolygonBuilder::build_set`].
+    pub fn max_x_set(&mut self, cs: &ConstraintSet, x_max: &mut [f64]) -> Result<(), (usize, PolygonError)> {
+        check(cs, x_max.len());
+        sweep(self, cs, Out::MaxX(x_max))
+    }
+}
+
+fn check(cs: &ConstraintSet, outputs: usize) {
+    let len = cs.points() * cs.m();
+    let shaped = [&cs.alpha, &cs.beta, &cs.gamma, &cs.lo, &cs.hi].iter().all(|v| v.len() == len);
+    assert!(shaped, "constraint set arrays must hold N*m = {len} entries");
+    assert!(outputs == cs.points(), "{outputs} outputs for {} grid points", cs.points());
+}
