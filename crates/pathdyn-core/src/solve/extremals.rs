@@ -21,7 +21,21 @@
 //!   half-lines, computed exactly in one pass over the rows; at its top the
 //!   row of `u_min` is active, whichever line of the envelope that is (the
 //!   active line may change inside the step: nothing iterates, nothing
-//!   chatters).
+//!   chatters). This top is a concave piecewise-linear function of
+//!   `x_{i+1}`; it is non-decreasing (the continuous reading's case) unless
+//!   the active row has `d_i beta / alpha > 1` (see step 2 below).
+//!
+//! Optimality. Where every step is monotone, the construction gives the
+//! pointwise largest admissible profile, the discrete time optimum. Where a
+//! step is not, no profile is largest at every point: a larger `x_i` forces
+//! a smaller `x_{i+1}`. The construction then gives the profile of the
+//! controllable sets' tops with forward steps below them, which is also
+//! what the reachability solver's greedy pass gives. The discrete optimum of
+//! the time (a convex function of the x's) may be shorter there, by O(d) on
+//! a fine grid: the plain eq. (23) curves, which this construction used
+//! before, gave feasible profiles shorter by 1.5e-4 relative on one random
+//! robot problem in 1000 (and longer by 4.7e-3 on another), and by up to 11 %
+//! on a synthetic grid on which every step falls (see the tests).
 //!
 //! # Construction
 //!
@@ -29,9 +43,28 @@
 //!    2-variable LP per point (Newton's method on the concave piecewise-linear
 //!    `u_max - u_min`, which ends on the exact vertex in a few steps).
 //! 2. The min-extremal from `(s_end, end_speed^2)` backward until it reaches
-//!    the MVC.
+//!    the MVC. Where the plain step of eq. (23) is not monotone (the row
+//!    that gives its top has `d_i beta / alpha > 1`, next to a zero of
+//!    alpha, the seed's `A_i = 0` points: the largest `x_i` then *falls* as
+//!    `x_{i+1}` grows, and taking the largest `x_i` at one point caps the
+//!    point before it, so that the curve zig-zags below the optimum), the
+//!    step takes instead the top of the backward controllable set: the
+//!    largest `x_i` from which *some* `x_{i+1}` in `[lo_{i+1}, curve_{i+1}]`
+//!    is reached, an exact 2-variable LP in `(x_i, x_{i+1})` over the rows of
+//!    point i ([`crate::solve::lp2`]). `[lo_{i+1}, curve_{i+1}]` is a part of
+//!    the set of points that lead on to the end known without an LP of its
+//!    own: the step set of the `x_{i+2}` that the step at i+1 used. Where the
+//!    plain step does not fall (everywhere on a fine grid away from those
+//!    points) nothing changes, bit for bit; the LP is kept only where it
+//!    gains more than [`CONTROLLABLE_GAIN_REL`]. Switching-point curves
+//!    (step 3) are integrated the same way.
 //! 3. The max-extremal from `(0, start_speed^2)` forward. Where it meets the
-//!    backward curve from the end, the profile follows that curve. Where it
+//!    backward curve from the end, the profile follows that curve; after a
+//!    step that is a controllable-set top, whose next point may be out of
+//!    reach, the profile takes forward steps `min(x_i + d_i u_max(x_i),
+//!    curve_{i+1})` until it is back on the curve (every point up to the
+//!    curve leads on, so this stays a motion; the same after a
+//!    switching-point curve, which may then end below the MVC). Where it
 //!    would leave the admissible region (even `u_min` would carry it over the
 //!    MVC), the MVC ahead is searched for the next point at which the MVC is
 //!    no longer a sink (§5.2: the switching point); from there a min-extremal
@@ -57,8 +90,9 @@
 //! `A_i = 0` saddle points), discontinuity where the MVC or its slope jumps,
 //! tangent otherwise.
 //!
-//! Every step costs one pass over the rows of a point: the solve is linear in
-//! N (the switching point search only moves forward).
+//! Every step costs one pass over the rows of a point (and one LP where a
+//! backward step falls): the solve is linear in N (the switching point search
+//! only moves forward).
 
 use crate::solve::profile::{Infeasible, Profile, SwitchKind, SwitchPoint};
 use crate::space::constraints::{ConstraintSet, Rows, Side};
@@ -68,6 +102,14 @@ use crate::space::constraints::{ConstraintSet, Rows, Side};
 /// up to a few ulps; a curve closer to the MVC than this is at it for every
 /// purpose (the difference changes a duration by ~1e-12 relative).
 pub const ON_MVC_REL: f64 = 1e-12;
+
+/// A backward step whose top falls with `x_{i+1}` is replaced by the top of
+/// the controllable set (step 2 of the construction) only where that lies
+/// above the plain step's `x_i` by more than this (relative): the LP's vertex
+/// and the step's half-line meet at the same point up to a few ulps where the
+/// plain step is at the top already (two rows active at once), and a change
+/// of ~1e-12 is no gain, only a different rounding.
+pub const CONTROLLABLE_GAIN_REL: f64 = 1e-12;
 
 /// Slack for two bounds on `x` that meet at one polygon vertex: a step landing
 /// exactly on a corner gives a lower and an upper bound from two different rows
@@ -166,6 +208,21 @@ pub struct ExtremalSolution {
 
 /// No row index.
 const NONE: usize = usize::MAX;
+
+/// One backward step of a curve ([`Work::back_curve_step`]).
+#[derive(Clone, Copy, Debug)]
+struct BackStep {
+    /// `x_i` of the curve.
+    x: f64,
+    /// Every `x_i` in `[lo, x]` leads on to where the curve leads (the lower
+    /// end of the step set of the `x_{i+1}` the step used).
+    lo: f64,
+    /// The step is the top of a controllable set: from `x`, the curve's own
+    /// `x_{i+1}` may be out of reach (only a lower one is reached), so a
+    /// motion along the curve is found by a forward step from here
+    /// ([`follow`]).
+    top: bool,
+}
 
 /// The interval of u at one point and x, with the rows that give its ends.
 #[derive(Clone, Copy, Debug)]
@@ -797,18 +854,109 @@ impl<'a> Work<'a> {
 
     /// The min-extremal step backward from `x_{i+1} = y` (eq. 23): the largest
     /// admissible `x_i`, or None (with the closing row) if no `x_i` reaches y.
+    #[cfg(test)]
     fn back_step(&self, i: usize, y: f64) -> Result<f64, (usize, Side)> {
-        let (xa, xb, ra, _) = self.step_set(i, y);
+        self.plain_step(i, y).map(|(_, xb, _)| xb)
+    }
+
+    /// [`Work::back_step`] with the whole step set: `(x_a, x_b, row of x_b)`,
+    /// `x_a <= x_b`.
+    #[inline]
+    fn plain_step(&self, i: usize, y: f64) -> Result<(f64, f64, (usize, Side)), (usize, Side)> {
+        let (xa, xb, ra, rb) = self.step_set(i, y);
         if xa <= xb {
-            Ok(xb)
+            Ok((xa, xb, rb))
         } else if xa - xb <= VERTEX_SLACK_REL * xb.abs().max(y.abs()) {
-            Ok(xb.max(0.0))
+            let xb = xb.max(0.0);
+            Ok((xa.min(xb), xb, rb))
         } else if ra.0 == NONE {
             // The step set's lower end is x_lo of point i (no row of the step
             // itself): name the row that forbids slower motion there.
             Err(self.lo_row(i).unwrap_or(ra))
         } else {
             Err(ra)
+        }
+    }
+
+    /// Whether the top of the step set of point i falls as `y = x_{i+1}`
+    /// grows, where row `rb` gives it (see [`Work::step_set`]). Row k bounds
+    /// `x_i` by `(bound - alpha y / d - gamma) / (beta - alpha / d)`, of slope
+    /// `-(alpha / d) / (beta - alpha / d)` in y: negative exactly when
+    /// `alpha (beta - alpha / d) > 0`, i.e. `d beta / alpha > 1` (the
+    /// condition of the reachability module's optimality note, next to a zero
+    /// of alpha). The MVC (`rb` NONE) and rows in x only do not fall. Never
+    /// for the last interval, whose `y` is the end point's x itself.
+    #[inline]
+    fn top_falls(&self, i: usize, rb: (usize, Side)) -> bool {
+        if rb.0 == NONE || i + 2 >= self.n {
+            return false;
+        }
+        let cs = self.cs;
+        let o = i * self.m + rb.0;
+        let a = cs.alpha[o] / (cs.s[i + 1] - cs.s[i]);
+        a * (cs.beta[o] - a) > 0.0
+    }
+
+    /// The backward step of a curve at point i from `y = x_{i+1}` (step 2 of
+    /// the construction): the plain step of eq. (23) where its top does not
+    /// fall with y; where it does ([`Work::top_falls`]), the top of the set of
+    /// `x_i` from which some `x_{i+1}` in `[y_lo, y]` is reached, a
+    /// 2-variable LP over the rows of point i in `(x_i, x_{i+1})`
+    /// ([`Work::step_top`]), kept where it is higher by more than
+    /// [`CONTROLLABLE_GAIN_REL`]. Every `x_{i+1}` in `[y_lo, y]` must lead on
+    /// to where the curve leads. Returns the step and the row closing the way
+    /// where no `x_i` reaches y.
+    #[inline]
+    fn back_curve_step(
+        &self,
+        i: usize,
+        y: f64,
+        y_lo: f64,
+        planes: &mut Vec<crate::solve::lp2::HalfPlane>,
+    ) -> Result<BackStep, (usize, Side)> {
+        let (xa, xb, rb) = self.plain_step(i, y)?;
+        if y_lo < y && self.top_falls(i, rb) {
+            if let Some((xt, yt)) = self.step_top(i, y_lo, y, planes) {
+                if xt > xb + CONTROLLABLE_GAIN_REL * xb.abs().max(y.abs()) {
+                    // Every x_i of the step set of yt reaches yt, inside [y_lo, y].
+                    let lo = match self.plain_step(i, yt) {
+                        Ok((la, _, _)) => la.min(xt),
+                        Err(_) => xt,
+                    };
+                    return Ok(BackStep { x: xt, lo, top: true });
+                }
+            }
+        }
+        Ok(BackStep { x: xb, lo: xa, top: false })
+    }
+
+    /// The largest `x_i` in `[x_lo, x_L]` of point i with some `x_{i+1}` in
+    /// `[y_lo, y_hi]` such that the rows of point i hold at
+    /// `((x_{i+1} - x_i) / d_i, x_i)`, and such an `x_{i+1}`: an exact
+    /// 2-variable LP ([`crate::solve::lp2`]). None if there is none (or it is
+    /// unbounded).
+    fn step_top(
+        &self,
+        i: usize,
+        y_lo: f64,
+        y_hi: f64,
+        planes: &mut Vec<crate::solve::lp2::HalfPlane>,
+    ) -> Option<(f64, f64)> {
+        use crate::solve::lp2::{self, HalfPlane, Outcome};
+        let cs = self.cs;
+        let d = cs.s[i + 1] - cs.s[i];
+        let o = i * self.m;
+        planes.clear();
+        // lo <= (beta - alpha / d) x + (alpha / d) y + gamma <= hi.
+        for k in 0..self.m {
+            let a = cs.alpha[o + k] / d;
+            let (c, g) = ([cs.beta[o + k] - a, a], cs.gamma[o + k]);
+            planes.push(HalfPlane { a: c, b: cs.hi[o + k] - g });
+            planes.push(HalfPlane { a: [-c[0], -c[1]], b: g - cs.lo[o + k] });
+        }
+        match lp2::maximise([1.0, 0.0], planes, [self.xlo[i], y_lo], [self.xl[i], y_hi], &[]) {
+            Outcome::Optimal { p, .. } => Some((p[0], p[1])),
+            _ => None,
         }
     }
 
@@ -1035,11 +1183,18 @@ fn extremal_curves(
     let mut bend_from = 0usize;
     // The end curve is x[first..] once it is integrated.
     let mut first = n - 1;
+    // Per point, whether the step of the backward curve stored there is the
+    // top of a controllable set (BackStep::top); scratch of those LPs.
+    let mut top = vec![false; n];
+    let mut any_top = false;
+    let mut planes = Vec::new();
     {
         let mut k = n - 1;
+        // Every x in [y_lo, x[k]] leads on to the end.
+        let mut y_lo = x1;
         while k > 0 {
             let i = k - 1;
-            match w.back_step(i, x[k]) {
+            match w.back_curve_step(i, x[k], y_lo, &mut planes) {
                 Err(row) => {
                     if k == n - 1 {
                         return Err(fail(
@@ -1052,8 +1207,12 @@ fn extremal_curves(
                     bend_from = k;
                     break;
                 }
-                Ok(xi) => {
+                Ok(st) => {
+                    let xi = st.x;
                     x[i] = xi;
+                    top[i] = st.top;
+                    any_top |= st.top;
+                    y_lo = st.lo;
                     first = i;
                     if xi >= w.xl[i] * (1.0 - ON_MVC_REL) {
                         bend_from = i;
@@ -1081,6 +1240,8 @@ fn extremal_curves(
     }
     x[0] = x0;
     let mut i0 = 0usize;
+    // Where the max-extremal meets the end curve.
+    let meet;
     'outer: loop {
         // The max-extremal is x[i0..=j] as it is integrated (and the point
         // where it meets the end curve).
@@ -1092,8 +1253,9 @@ fn extremal_curves(
             let d = s[j + 1] - s[j];
             let mut xn = xj + d * umax;
             if j + 1 >= bend_from && xn >= x[j + 1] {
-                let meet = (s[j + 1], xn.min(w.xl[j + 1]));
-                extremals.push(curve(ExtremalKind::Max, None, &s[i0..=j], &x[i0..=j], Some(meet)));
+                let at = (s[j + 1], xn.min(w.xl[j + 1]));
+                extremals.push(curve(ExtremalKind::Max, None, &s[i0..=j], &x[i0..=j], Some(at)));
+                meet = j + 1;
                 break 'outer;
             }
             if xn > w.xl[j + 1] {
@@ -1166,6 +1328,7 @@ fn extremal_curves(
         // x[i + 1..=sw] as it is integrated.
         x[sw] = w.xl[sw];
         let mut k = sw;
+        let mut y_lo = x[sw];
         loop {
             if k == 0 {
                 return Err(fail(
@@ -1181,7 +1344,7 @@ fn extremal_curves(
                 ));
             }
             let i = k - 1;
-            match w.back_step(i, x[k]) {
+            match w.back_curve_step(i, x[k], y_lo, &mut planes) {
                 Err(row) => {
                     return Err(fail(
                         cs,
@@ -1194,7 +1357,10 @@ fn extremal_curves(
                         ),
                     ));
                 }
-                Ok(xi) => {
+                Ok(st) => {
+                    let xi = st.x;
+                    top[i] = st.top;
+                    any_top |= st.top;
                     if xi >= x[i] {
                         extremals.push(curve(
                             ExtremalKind::Min,
@@ -1203,17 +1369,48 @@ fn extremal_curves(
                             &x[i + 1..=sw],
                             None,
                         ));
+                        if any_top {
+                            follow(w, &mut x, &top, i, sw);
+                        }
                         break;
                     }
                     x[i] = xi;
+                    y_lo = st.lo;
                     k = i;
                 }
             }
         }
         i0 = sw;
     }
+    if any_top {
+        follow(w, &mut x, &top, meet, n - 1);
+    }
 
     Ok((x, extremals, switch_points))
+}
+
+/// The motion along a backward curve stored in `x[from + 1..=to]`, from the
+/// profile's `x[from]`: the curve itself except after a step that is the top
+/// of a controllable set (`top`, see [`Work::back_curve_step`]), from where
+/// the curve's next point may be out of reach. From there on, forward, the
+/// largest reachable point not above the curve, `min(x_i + d_i u_max(x_i),
+/// curve_{i+1})` (every point of the curve's sets at or below it leads on,
+/// so this stays on a motion), until it is back on the curve. The end point
+/// (`to = N-1`) is never lowered. Where no step is a top, x is unchanged.
+fn follow(w: &Work, x: &mut [f64], top: &[bool], from: usize, to: usize) {
+    let s = &w.cs.s;
+    let mut below = false;
+    for i in from..to {
+        if !(top[i] || below) {
+            continue;
+        }
+        let (_, umax) = w.cut_values(i, x[i]);
+        let f = x[i] + (s[i + 1] - s[i]) * umax;
+        below = f < x[i + 1] && i + 1 < w.n - 1;
+        if below {
+            x[i + 1] = f;
+        }
+    }
 }
 
 /// Step 3 where the curves of [`extremal_curves`] leave the admissible
@@ -1542,5 +1739,86 @@ mod tests {
             }
         }
         assert!((a - xi).abs() < 1e-12, "{a} vs {xi}");
+    }
+
+    /// Rows of the falling-step tests on the grid 0, 0.1, 0.2, 0.3: row A
+    /// `-10 <= 0.05 u + beta_a x <= 1` (a small alpha, as next to a zero of
+    /// it) and row B `-1 <= u <= 10`.
+    fn falling_set(beta_a: f64) -> ConstraintSet {
+        let mut cs = ConstraintSet::new(vec![0.0, 0.1, 0.2, 0.3]);
+        cs.push_row(tag(0, Limit::Torque), |_| (0.05, beta_a, 0.0, -10.0, 1.0));
+        cs.push_row(tag(1, Limit::Torque), |_| (1.0, 0.0, 0.0, -1.0, 10.0));
+        cs
+    }
+
+    #[test]
+    fn falling_backward_step_takes_the_top_of_the_controllable_set() {
+        // With d = 0.1 and beta_a = 1 the step from x_0 to y needs
+        // x_0 <= 2 - y (row A, falling in y: d beta / alpha = 2 > 1) and
+        // x_0 <= y + 0.1 (row B's braking limit); the MVC is 1.05 (where
+        // both meet, at y = 0.95). The largest x_0 reaching some y' in
+        // [y_lo, y] is min(2 - y', y' + 0.1) at y' = clamp(0.95, y_lo, y).
+        let cs = falling_set(1.0);
+        let w = Work::new(&cs).unwrap();
+        assert!((w.xl[0] - 1.05).abs() < 1e-12, "MVC {}", w.xl[0]);
+        let mut planes = Vec::new();
+        for (y, y_lo) in [(1.5, 1.2), (1.5, 0.0), (1.0, 0.5), (1.3, 1.3), (0.5, 0.0)] {
+            let plain = w.back_step(0, y).unwrap();
+            assert!((plain - (2.0f64 - y).min(y + 0.1).min(1.05)).abs() < 1e-12, "plain step {plain} at y = {y}");
+            let st = w.back_curve_step(0, y, y_lo, &mut planes).unwrap();
+            let ys = 0.95f64.clamp(y_lo, y);
+            let want = (2.0 - ys).min(ys + 0.1);
+            assert!((st.x - want).abs() < 1e-12, "y {y} y_lo {y_lo}: {} vs {want}", st.x);
+            // A top only where it is above the plain step.
+            assert_eq!(st.top, want > plain + 1e-9, "y {y} y_lo {y_lo}");
+            // Every x_0 in [lo, x] reaches some y' in [y_lo, y]: y' = ys
+            // works for x in [ys - 1, min(2 - ys, ys + 0.1)] (row B's upper
+            // end gives x >= y' - 1).
+            assert!(st.lo >= (ys - 1.0).max(0.0) - 1e-12 && st.lo <= st.x, "lo {} at y {y}", st.lo);
+        }
+    }
+
+    #[test]
+    fn rising_backward_step_is_the_plain_step() {
+        // beta_a = 0.2: d beta / alpha = 0.4 < 1, the top of the step set
+        // rises with y everywhere, and the step is eq. (23)'s, bit for bit.
+        let cs = falling_set(0.2);
+        let w = Work::new(&cs).unwrap();
+        let mut planes = Vec::new();
+        for y in [0.1, 0.5, 1.0, 2.0] {
+            let plain = w.back_step(0, y).unwrap();
+            let st = w.back_curve_step(0, y, 0.0, &mut planes).unwrap();
+            assert!(!st.top);
+            assert_eq!(st.x.to_bits(), plain.to_bits(), "y {y}");
+        }
+    }
+
+    #[test]
+    fn falling_field_gives_reachabilitys_profile() {
+        // Row A as above at every point, with alpha varying along the path:
+        // for beta_a >= 1 the plain step falls with y wherever row A gives
+        // it (d beta / alpha from 1.5 to 14), for 0.6 at most points; the
+        // field is the non-monotone case throughout. The construction (controllable-set tops, forward
+        // steps below them) must give the profile of the reachability solver
+        // (independent code: LP controllable sets, greedy forward pass). The
+        // plain eq. (23) curves gave other profiles here (from 11 % shorter
+        // to 3 % longer, measured): neither greedy choice is the discrete
+        // optimum of such a field (see the module docs).
+        for n in [5usize, 8, 12, 30, 100] {
+            for beta_a in [0.6, 1.0, 2.0, 5.0] {
+                let mut cs = ConstraintSet::new((0..n).map(|i| 0.1 * i as f64).collect());
+                let alpha = |i: usize| 0.05 * (1.0 + 0.3 * (i as f64).sin());
+                cs.push_row(tag(0, Limit::Torque), |i| (alpha(i), beta_a, 0.0, -10.0, 1.0));
+                cs.push_row(tag(1, Limit::Torque), |_| (1.0, 0.0, 0.0, -1.0, 10.0));
+                let e = solve(&cs, 0.0, 0.0).unwrap();
+                let r = crate::solve::reachability::solve(&cs, 0.0, 0.0).unwrap();
+                let (te, tr) = (e.profile.duration(), r.profile.duration());
+                assert!((te - tr).abs() <= 1e-12 * tr, "n {n} beta_a {beta_a}: extremals {te} vs reachability {tr}");
+                for (a, b) in e.profile.x.iter().zip(&r.profile.x) {
+                    assert!((a - b).abs() <= 1e-9 * b.abs().max(1e-3), "n {n} beta_a {beta_a}: x {a} vs {b}");
+                }
+                assert!(crate::solve::check::check(&cs, &e.profile).feasible);
+            }
+        }
     }
 }
