@@ -163,13 +163,14 @@ fn strategy() -> impl Strategy<Value = (u64, usize, bool)> {
     (any::<u64>(), 2usize..=7, any::<bool>())
 }
 
-/// Everything the issue asks for, except that one known defect of the
-/// extremal solver is counted and printed instead of failing (the strict
-/// test below fails on it): rarely (1 case in these 1000) its profile is
-/// slower than reachability's by more than 0.2 % (0.47 %), both passing the
-/// check. Two defects found by this test are fixed and must stay fixed:
+/// Everything the issue asks for, with the known defects of the extremal
+/// solver counted and printed instead of failing (the strict test below fails
+/// on any). Three defects found by this test are fixed and must stay fixed:
 /// extremals reporting `Infeasible` where reachability finds a motion (128
-/// of 1000 before the fix), and infeasibility naming no joint (28).
+/// of 1000 before the fix), infeasibility naming no joint (28), and a profile
+/// slower than reachability's by more than 0.2 % (1 case: 0.47 %, where the
+/// backward step of eq. (23) falls with the next point's speed; see
+/// tests/extremals_nonmonotone_step.rs).
 #[test]
 fn random_robots_paths_and_limits_solve_consistently_or_fail_properly() {
     let mut runner = TestRunner::new(config(1000));
@@ -186,16 +187,15 @@ fn random_robots_paths_and_limits_solve_consistently_or_fail_properly() {
     }
     // Both outcomes occur, so both branches are exercised.
     assert!(w.2 >= 300 && w.3 >= 20, "{} solved, {} infeasible", w.2, w.3);
-    // The fixed defects stay fixed; the known slower case does not multiply.
+    // The fixed defects stay fixed.
     assert_eq!((k.0, k.1), (0, 0), "extremals: false infeasible / no joint named");
-    assert!(k.2 <= 1, "extremals slower than reachability by > 0.2 % in {} cases", k.2);
+    assert_eq!(k.2, 0, "extremals slower than reachability by > 0.2 % in {} cases", k.2);
 }
 
-/// The same property with no exception: fails on the known extremals defect
-/// above (seed 870707596494459065, 7-joint arm: extremals 8.2808 s against
-/// reachability's 8.2420 s, both feasible).
+/// The same property with no exception. It used to fail on seed
+/// 870707596494459065 (7-joint arm: extremals 8.2808 s against
+/// reachability's 8.2420 s, both feasible); both now give 8.2420 s.
 #[test]
-#[ignore = "open defect in solve::extremals: one random problem in 1000 gets a profile 0.47 % slower than the optimum (issue 5)"]
 fn random_robots_strict_both_solvers_agree_on_feasibility() {
     let mut runner = TestRunner::new(config(1000));
     if let Err(e) = runner.run(&strategy(), |(seed, n, vertical)| one_case(seed, n, vertical, true)) {
