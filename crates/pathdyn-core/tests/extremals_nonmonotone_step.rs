@@ -75,6 +75,13 @@ fn plain_step_by_bisection(cs: &ConstraintSet, i: usize, y: f64, cap: f64) -> Op
 /// makes the same choice as TOPP-RA's greedy forward pass (the largest `x_i`
 /// first). Both profiles satisfy every row (the solvers' check and a row
 /// excess written here).
+///
+/// This pins the construction, not optimality. The discrete optimum (the
+/// time minimised over the x's of a window around the falling step, rows as
+/// linear constraints, by scipy, once, not part of the test) is
+/// reachability's profile in the first case (to 3e-13 s), but 5.9e-4 s
+/// (1.5e-4 relative) shorter in the second, where the old extremals profile
+/// was that optimum.
 #[test]
 fn random_problems_with_a_falling_backward_step_reach_reachabilitys_duration() {
     for (seed, n, vertical) in [(870707596494459065u64, 7usize, true), (1764759452278876476, 5, false)] {

@@ -33,9 +33,11 @@
 //! what the reachability solver's greedy pass gives. The discrete optimum of
 //! the time (a convex function of the x's) may be shorter there, by O(d) on
 //! a fine grid: the plain eq. (23) curves, which this construction used
-//! before, gave feasible profiles shorter by 1.5e-4 relative on one random
-//! robot problem in 1000 (and longer by 4.7e-3 on another), and by up to 11 %
-//! on a synthetic grid on which every step falls (see the tests).
+//! before, gave a feasible profile shorter by 1.5e-4 relative on one random
+//! robot problem in 1000 (that problem's discrete optimum) and one longer by
+//! 4.7e-3 on another (whose optimum is the profile given now), and profiles
+//! shorter by up to 11 % on a synthetic grid on which every step falls (see
+//! the tests).
 //!
 //! # Construction
 //!
