@@ -213,13 +213,6 @@ fn stages(c: &mut Criterion) {
                     black_box(&xmax);
                 })
             });
-            let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
-            g.bench_function(id("polygons+mvc-one-thread"), |b| {
-                b.iter(|| {
-                    one.install(|| builder.build_set(&cs, &mut polys, &mut xmax)).unwrap();
-                    black_box(&xmax);
-                })
-            });
             let mut mvc = Vec::with_capacity(cs.points());
             g.bench_function(id("mvc"), |b| {
                 b.iter(|| {

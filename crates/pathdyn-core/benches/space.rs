@@ -78,13 +78,6 @@ fn bench(cr: &mut Criterion) {
             black_box(&xmax);
         })
     });
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().expect("a one-thread pool");
-    cr.bench_function("polygons+mvc one thread 1000 points 7 joints", |bch| {
-        bch.iter(|| {
-            one.install(|| builder.build_set(&cs, &mut polys, &mut xmax)).unwrap();
-            black_box(&xmax);
-        })
-    });
     cr.bench_function("polygons+mvc row by row 1000 points 7 joints", |bch| {
         bch.iter(|| {
             for i in 0..cs.points() {
@@ -100,12 +93,24 @@ fn bench(cr: &mut Criterion) {
             black_box(&out);
         })
     });
-    cr.bench_function("mvc only one thread 1000 points 7 joints", |bch| {
-        bch.iter(|| {
-            one.install(|| max_velocity_curve(&cs, &mut builder, &mut out)).unwrap();
-            black_box(&out);
-        })
-    });
+    // A set large enough for the sweep to split it across rayon's threads.
+    let big = problem(10_000, 7);
+    let mut polys = vec![Polygon::default(); big.points()];
+    let mut xmax = vec![0.0; big.points()];
+    for parallel in [true, false] {
+        builder.parallel_sweep(parallel);
+        let name = if parallel {
+            "polygons+mvc 10000 points 7 joints"
+        } else {
+            "polygons+mvc one thread 10000 points 7 joints"
+        };
+        cr.bench_function(name, |bch| {
+            bch.iter(|| {
+                builder.build_set(&big, &mut polys, &mut xmax).unwrap();
+                black_box(&xmax);
+            })
+        });
+    }
 }
 
 /// One sweep of polygons (with the MVC each returns) over all points.

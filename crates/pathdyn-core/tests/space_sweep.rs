@@ -10,8 +10,9 @@
 //! infinite bounds on either side and on the wrong side, NaN and infinite
 //! coefficients, duplicate and parallel rows, no x bound at all, row counts
 //! that are and are not multiples of the vector width, more than 64 rows (the
-//! sweep's row-by-row prune), sets large enough to be split across threads,
-//! and both kernels (AVX2 where present, portable).
+//! sweep's row-by-row prune), sets large enough to be split across threads
+//! (and the same on one thread), and both kernels (AVX2 where present,
+//! portable).
 
 mod support;
 
@@ -143,7 +144,7 @@ fn reference(cs: &ConstraintSet) -> (Vec<Polygon>, Vec<f64>, Option<(usize, Poly
 
 /// Compare one set's sweeps with the reference, under each kernel and both
 /// with rayon's pool and on one thread; returns whether the set failed.
-fn check(cs: &ConstraintSet, case: &str, one: &rayon::ThreadPool) -> (bool, usize) {
+fn check(cs: &ConstraintSet, case: &str) -> (bool, usize) {
     let (want_p, want_x, want_err) = reference(cs);
     let n = cs.points();
     for portable in [false, true] {
@@ -154,11 +155,8 @@ fn check(cs: &ConstraintSet, case: &str, one: &rayon::ThreadPool) -> (bool, usiz
             let mut polys = vec![Polygon::default(); n];
             let mut xs = vec![f64::NAN; n];
             let mut mvc = vec![f64::NAN; n];
-            let (got, got_mvc) = if single {
-                one.install(|| (b.build_set(cs, &mut polys, &mut xs), b.max_x_set(cs, &mut mvc)))
-            } else {
-                (b.build_set(cs, &mut polys, &mut xs), b.max_x_set(cs, &mut mvc))
-            };
+            b.parallel_sweep(!single);
+            let (got, got_mvc) = (b.build_set(cs, &mut polys, &mut xs), b.max_x_set(cs, &mut mvc));
             match &want_err {
                 None => {
                     assert_eq!(got, Ok(()), "{what}");
@@ -185,7 +183,6 @@ fn check(cs: &ConstraintSet, case: &str, one: &rayon::ThreadPool) -> (bool, usiz
 
 #[test]
 fn sweeps_equal_the_row_by_row_builder_bit_for_bit() {
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let mut rng = Rng(4242);
     let (mut failed, mut points, mut compared, mut sets) = (0, 0, 0, 0);
     for case in 0..400 {
@@ -202,10 +199,10 @@ fn sweeps_equal_the_row_by_row_builder_bit_for_bit() {
             x_rows: case % 4 != 3,
             shift: if case % 7 < 2 { 0.005 } else { 0.0 },
         };
-        // Mostly short sets; every tenth large enough to be split across threads.
-        let n = if case % 10 == 0 { 8192 / m + 50 + rng.below(200) } else { 1 + rng.below(60) };
+        // Mostly short sets; every twentieth large enough to be split across threads.
+        let n = if case % 20 == 0 { 65536 / m + 50 + rng.below(200) } else { 1 + rng.below(60) };
         let cs = random_set(&mut rng, n, m, mix);
-        let (f, c) = check(&cs, &format!("case {case} (N = {n}, m = {m})"), &one);
+        let (f, c) = check(&cs, &format!("case {case} (N = {n}, m = {m})"));
         failed += f as usize;
         compared += c;
         points += n;
@@ -222,9 +219,8 @@ fn mobility_space_and_mvc_report_the_first_failing_point_of_a_split_set() {
     // A set large enough to be split across threads, whose only failing
     // points lie in the second half: the error names the first of them,
     // whichever thread met it first.
-    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
     let mut rng = Rng(99);
-    let n = 2000;
+    let n = 4000;
     // Rest (u = 0, x = 0) satisfies every row: no point fails on its own.
     let mut cs = ConstraintSet::new((0..n).map(|i| i as f64).collect());
     for k in 0..21 {
@@ -240,7 +236,7 @@ fn mobility_space_and_mvc_report_the_first_failing_point_of_a_split_set() {
         cs.push_row(RowTag { joint: Some(k), limit: Limit::Torque }, |i| rows[i]);
     }
     assert!(MobilitySpace::build(&cs).is_ok());
-    for i in [1700, 1200, 1999] {
+    for i in [3700, 2200, 3999] {
         // hi = -inf on a row in u: nothing satisfies its upper side.
         cs.hi[i * 21 + 3] = -INF;
         if cs.alpha[i * 21 + 3] == 0.0 {
@@ -248,12 +244,14 @@ fn mobility_space_and_mvc_report_the_first_failing_point_of_a_split_set() {
         }
     }
     let e = MobilitySpace::build(&cs).unwrap_err().to_string();
-    assert!(e.contains("grid point 1200)"), "{e}");
+    assert!(e.contains("grid point 2200)"), "{e}");
     let mut mvc = Vec::new();
     let e2 = max_velocity_curve(&cs, &mut PolygonBuilder::new(), &mut mvc).unwrap_err().to_string();
     assert_eq!(e2, e);
     assert!(mvc.is_empty(), "no half-written MVC on error");
-    let e1 = one.install(|| MobilitySpace::build(&cs)).unwrap_err().to_string();
+    let mut b = PolygonBuilder::new();
+    b.parallel_sweep(false);
+    let e1 = MobilitySpace::build_with(&cs, &mut b).unwrap_err().to_string();
     assert_eq!(e1, e);
-    check(&cs, "split set", &one);
+    check(&cs, "split set");
 }

@@ -270,6 +270,8 @@ pub struct PolygonBuilder {
     pub(super) sweep: super::sweep::SweepScratch,
     /// The sweep runs its portable kernel even where AVX2 is present.
     pub(super) portable_sweep: bool,
+    /// Large sweeps may use rayon's threads.
+    pub(super) parallel_sweep: bool,
     /// Half-width in u of the box closing a polygon that no limit bounds in u.
     pub u_box: f64,
     /// Height of the box closing a polygon that no limit bounds in x.
@@ -303,6 +305,7 @@ impl PolygonBuilder {
             vals: Vec::new(),
             sweep: Default::default(),
             portable_sweep: false,
+            parallel_sweep: true,
             u_box: DEFAULT_BOX,
             x_box: DEFAULT_BOX,
         }

@@ -362,9 +362,11 @@ enum Kernel {
 }
 
 /// Row entries (points times rows) below which a sweep stays on one
-/// thread: about 20 us of work, against a few us to start a task on another
-/// thread and join it.
-const PARALLEL_MIN_ENTRIES: usize = 8192;
+/// thread: 65536 entries are about 0.8 ms of work; handing tasks to rayon's
+/// pool and waking its threads was measured at 50-120 us per sweep on the
+/// benchmark machine, which made 1000-point sets (21 000 entries, ~0.28 ms)
+/// no faster on two threads.
+const PARALLEL_MIN_ENTRIES: usize = 65536;
 
 fn kernel() -> Kernel {
     #[cfg(target_arch = "x86_64")]
@@ -381,7 +383,7 @@ fn kernel() -> Kernel {
 fn sweep(b: &mut PolygonBuilder, cs: &ConstraintSet, out: Out<'_>) -> Result<(), (usize, PolygonError)> {
     let kernel = if b.portable_sweep { Kernel::Portable } else { kernel() };
     let n = cs.points();
-    let threads = rayon::current_num_threads();
+    let threads = if b.parallel_sweep { rayon::current_num_threads() } else { 1 };
     if threads < 2 || n < 2 || n * cs.m() < PARALLEL_MIN_ENTRIES {
         return run(b, cs, kernel, out, 0..n);
     }
@@ -389,7 +391,7 @@ fn sweep(b: &mut PolygonBuilder, cs: &ConstraintSet, out: Out<'_>) -> Result<(),
     let chunk = n.div_ceil(threads);
     let fresh = || {
         let mut c = PolygonBuilder::new();
-        (c.u_box, c.x_box, c.portable_sweep) = (b.u_box, b.x_box, b.portable_sweep);
+        (c.u_box, c.x_box, c.portable_sweep, c.parallel_sweep) = (b.u_box, b.x_box, b.portable_sweep, false);
         c
     };
     let results: Vec<Result<(), (usize, PolygonError)>> = match out {
@@ -558,6 +560,13 @@ impl PolygonBuilder {
     /// present (both give the same bits; for tests and benchmarks).
     pub fn force_portable_sweep(&mut self, yes: bool) {
         self.portable_sweep = yes;
+    }
+
+    /// Let large whole-set sweeps use rayon's threads (the default) or keep
+    /// them on the calling thread (for callers that run many sets in
+    /// parallel themselves).
+    pub fn parallel_sweep(&mut self, yes: bool) {
+        self.parallel_sweep = yes;
     }
 
     /// The polygon and its largest x (the maximum velocity curve squared,
