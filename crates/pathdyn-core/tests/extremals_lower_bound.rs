@@ -11,13 +11,13 @@
 //!   which the extremals solver used to report false infeasibility: now both
 //!   solvers agree within 0.2 % and the profile passes the check.
 
-use pathdyn_core::pipeline::{constraint_set, project, LimitSpec, PathInput, Timings};
+use pathdyn_core::pipeline::{constraint_set, project, PathInput, Timings};
 use pathdyn_core::solve::check::check;
 use pathdyn_core::solve::{extremals, reachability};
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
 
 mod support;
-use support::robots::{random_arm, random_chain, random_path, Rng};
+use support::robots::{random_arm, random_chain, random_limits, random_path, Rng};
 
 /// One stretch of the synthetic problems: on `s in [a, b]` the u bounds are
 /// `[ulo, uhi]` and `x >= xmin` (a row `xmin - x <= 0`).
@@ -184,16 +184,7 @@ fn case(seed: u64, n: usize, vertical: bool) -> ConstraintSet {
     let points = 200 + (rng.next() * 301.0) as usize;
     let (coeffs, cart) = project(&chain, &PathInput::Joint(path), points, &mut Timings::default()).expect("projection");
 
-    // Torque limits from the gravity torques c_j(s) (the torque at rest).
-    let gravity: Vec<f64> = (0..n).map(|j| coeffs.c.rows().map(|r| r[j].abs()).fold(0.0, f64::max)).collect();
-    let floor = 0.1 * gravity.iter().cloned().fold(0.0, f64::max) + 0.5;
-    let tight = rng.next() < 0.2;
-    let hi: Vec<f64> =
-        gravity.iter().map(|g| g * if tight { rng.range(0.5, 1.0) } else { rng.range(1.05, 3.0) } + floor).collect();
-    let lo: Vec<f64> = hi.iter().map(|h| -h * rng.range(0.8, 1.2)).collect();
-    let velocity = (rng.next() < 0.6).then(|| (0..n).map(|_| rng.range(0.5, 3.0)).collect::<Vec<_>>());
-    let acceleration = (rng.next() < 0.5).then(|| (0..n).map(|_| rng.range(1.0, 10.0)).collect::<Vec<_>>());
-    let limits = LimitSpec { torque: Some((lo.clone(), hi.clone())), velocity, acceleration, ..Default::default() };
+    let (limits, _, _) = random_limits(&mut rng, &coeffs);
     let cs = constraint_set(&chain, &coeffs, cart.as_ref(), &limits).expect("rows");
     cs
 }

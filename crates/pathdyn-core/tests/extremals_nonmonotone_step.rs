@@ -23,7 +23,7 @@ use std::hint::black_box;
 use std::path::Path;
 
 mod support;
-use support::robots::{random_arm, random_chain, random_path, Rng};
+use support::robots::{random_arm, random_chain, random_limits, random_path, Rng};
 use support::sets::{largest, max_excess};
 
 /// The constraint set of one case of `robust_random_robots` (the same
@@ -35,15 +35,7 @@ fn random_case(seed: u64, n: usize, vertical: bool) -> Option<ConstraintSet> {
     let path = random_path(&mut rng, &chain);
     let points = 200 + (rng.next() * 301.0) as usize;
     let (coeffs, cart) = project(&chain, &PathInput::Joint(path), points, &mut Timings::default()).ok()?;
-    let gravity: Vec<f64> = (0..n).map(|j| coeffs.c.rows().map(|r| r[j].abs()).fold(0.0, f64::max)).collect();
-    let floor = 0.1 * gravity.iter().cloned().fold(0.0, f64::max) + 0.5;
-    let tight = rng.next() < 0.2;
-    let hi: Vec<f64> =
-        gravity.iter().map(|g| g * if tight { rng.range(0.5, 1.0) } else { rng.range(1.05, 3.0) } + floor).collect();
-    let lo: Vec<f64> = hi.iter().map(|h| -h * rng.range(0.8, 1.2)).collect();
-    let velocity = (rng.next() < 0.6).then(|| (0..n).map(|_| rng.range(0.5, 3.0)).collect::<Vec<_>>());
-    let acceleration = (rng.next() < 0.5).then(|| (0..n).map(|_| rng.range(1.0, 10.0)).collect::<Vec<_>>());
-    let limits = LimitSpec { torque: Some((lo, hi)), velocity, acceleration, ..Default::default() };
+    let (limits, _, _) = random_limits(&mut rng, &coeffs);
     constraint_set(&chain, &coeffs, cart.as_ref(), &limits).ok()
 }
 

@@ -13,7 +13,7 @@
 //! of each joint along the path (plus a floor), so most problems are
 //! feasible and some are not.
 
-use pathdyn_core::pipeline::{constraint_set, project, solve_profile, LimitSpec, Method, PathInput, Timings};
+use pathdyn_core::pipeline::{constraint_set, project, solve_profile, Method, PathInput, Timings};
 use pathdyn_core::solve::check::check;
 use pathdyn_core::solve::motion::motion;
 use proptest::prelude::*;
@@ -21,7 +21,7 @@ use proptest::test_runner::{Config, RngSeed, TestRunner};
 use std::sync::Mutex;
 
 mod support;
-use support::robots::{random_arm, random_chain, random_path, Rng};
+use support::robots::{random_arm, random_chain, random_limits, random_path, Rng};
 
 /// Rows may exceed their bounds by this fraction of max(1, |bound|) (the
 /// issue's acceptance level; the solvers' own check is 1e-9).
@@ -47,16 +47,7 @@ fn one_case(seed: u64, n: usize, vertical: bool, strict: bool) -> Result<(), Tes
     let (coeffs, cart) = project(&chain, &PathInput::Joint(path), points, &mut Timings::default())
         .map_err(|e| TestCaseError::fail(format!("projection failed: {e}")))?;
 
-    // Torque limits from the gravity torques c_j(s) (the torque at rest).
-    let gravity: Vec<f64> = (0..n).map(|j| coeffs.c.rows().map(|r| r[j].abs()).fold(0.0, f64::max)).collect();
-    let floor = 0.1 * gravity.iter().cloned().fold(0.0, f64::max) + 0.5;
-    let tight = rng.next() < 0.2;
-    let hi: Vec<f64> =
-        gravity.iter().map(|g| g * if tight { rng.range(0.5, 1.0) } else { rng.range(1.05, 3.0) } + floor).collect();
-    let lo: Vec<f64> = hi.iter().map(|h| -h * rng.range(0.8, 1.2)).collect();
-    let velocity = (rng.next() < 0.6).then(|| (0..n).map(|_| rng.range(0.5, 3.0)).collect::<Vec<_>>());
-    let acceleration = (rng.next() < 0.5).then(|| (0..n).map(|_| rng.range(1.0, 10.0)).collect::<Vec<_>>());
-    let limits = LimitSpec { torque: Some((lo.clone(), hi.clone())), velocity, acceleration, ..Default::default() };
+    let (limits, lo, hi) = random_limits(&mut rng, &coeffs);
     let cs = constraint_set(&chain, &coeffs, cart.as_ref(), &limits)
         .map_err(|e| TestCaseError::fail(format!("rows failed: {e}")))?;
 

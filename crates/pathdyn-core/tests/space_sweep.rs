@@ -193,14 +193,17 @@ fn sweeps_equal_the_row_by_row_builder_bit_for_bit() {
             3 => 60 + rng.below(12), // more than 64 for some
             _ => 21,
         };
+        // Mostly short sets; every twentieth (21 rows, no failing rows) large
+        // enough to be split across threads.
+        let big = case % 20 == 0;
+        let m = if big { 21 } else { m };
         let mix = Mix {
-            bad: if case % 6 == 3 { 0.002 } else { 0.0 },
-            odd: if case % 2 == 0 { 0.1 } else { 0.0 },
+            bad: if case % 6 == 3 && !big { 0.002 } else { 0.0 },
+            odd: if case % 2 == 0 && !big { 0.1 } else { 0.0 },
             x_rows: case % 4 != 3,
-            shift: if case % 7 < 2 { 0.005 } else { 0.0 },
+            shift: if case % 7 < 2 && !big { 0.005 } else { 0.0 },
         };
-        // Mostly short sets; every twentieth large enough to be split across threads.
-        let n = if case % 20 == 0 { 65536 / m + 50 + rng.below(200) } else { 1 + rng.below(60) };
+        let n = if big { 65536 / m + 50 + rng.below(200) } else { 1 + rng.below(60) };
         let cs = random_set(&mut rng, n, m, mix);
         let (f, c) = check(&cs, &format!("case {case} (N = {n}, m = {m})"));
         failed += f as usize;

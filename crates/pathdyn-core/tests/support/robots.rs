@@ -113,3 +113,30 @@ pub fn random_path(rng: &mut Rng, chain: &Chain) -> JointPath {
         .collect();
     JointPath::new(&s, &q).expect("valid waypoints")
 }
+
+/// Random limits for a projected path, as the robustness tests draw them:
+/// torque limits from the gravity torques `c_j(s)` (the torque at rest),
+/// tight (below them) one time in five, asymmetric; joint speed limits six
+/// times in ten and acceleration limits half the time. Returns the limits
+/// and the torque bounds `(lo, hi)`.
+pub fn random_limits(
+    rng: &mut Rng,
+    coeffs: &pathdyn_core::projection::Coefficients,
+) -> (pathdyn_core::pipeline::LimitSpec, Vec<f64>, Vec<f64>) {
+    let n = coeffs.c.rows().next().map_or(0, |r| r.len());
+    let gravity: Vec<f64> = (0..n).map(|j| coeffs.c.rows().map(|r| r[j].abs()).fold(0.0, f64::max)).collect();
+    let floor = 0.1 * gravity.iter().cloned().fold(0.0, f64::max) + 0.5;
+    let tight = rng.next() < 0.2;
+    let hi: Vec<f64> =
+        gravity.iter().map(|g| g * if tight { rng.range(0.5, 1.0) } else { rng.range(1.05, 3.0) } + floor).collect();
+    let lo: Vec<f64> = hi.iter().map(|h| -h * rng.range(0.8, 1.2)).collect();
+    let velocity = (rng.next() < 0.6).then(|| (0..n).map(|_| rng.range(0.5, 3.0)).collect::<Vec<_>>());
+    let acceleration = (rng.next() < 0.5).then(|| (0..n).map(|_| rng.range(1.0, 10.0)).collect::<Vec<_>>());
+    let limits = pathdyn_core::pipeline::LimitSpec {
+        torque: Some((lo.clone(), hi.clone())),
+        velocity,
+        acceleration,
+        ..Default::default()
+    };
+    (limits, lo, hi)
+}
