@@ -396,6 +396,7 @@ impl<'a> Work<'a> {
         let mut bad = 0u64;
         let ur: Vec<f64> = (0..len)
             .map(|o| {
+                #[allow(clippy::eq_op)] // `v - v` on purpose: 0 when finite, NaN otherwise
                 let q = (al[o] - al[o]) + (be[o] - be[o]) + (ga[o] - ga[o]) + (hi[o] - lo[o]);
                 bad += u64::from(!(q >= 0.0));
                 if al[o] == 0.0 {

@@ -453,7 +453,7 @@ impl Stage {
         let it = rows.alpha.iter().zip(rows.beta).zip(rows.gamma).zip(rows.lo).zip(rows.hi).enumerate();
         for (k, ((((&a, &b), &g), &l), &h)) in it {
             finite += a * 0.0 + b * 0.0 + g * 0.0;
-            bounds_ok &= (l == l) & (h == h);
+            bounds_ok &= !l.is_nan() & !h.is_nan();
             rest_ok &= (l <= g) & (g <= h);
             if a != 0.0 {
                 // A half-plane pair of the LPs, read in place (StagePlanes).
