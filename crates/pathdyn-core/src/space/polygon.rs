@@ -253,6 +253,18 @@ pub(super) struct Prepared {
     pub(super) xhi_tag: EdgeTag,
 }
 
+impl Prepared {
+    /// The maximum velocity curve squared (eq. 14) for a polygon whose top
+    /// is at `xb`: `+inf` where that top is the drawing box, not a limit.
+    pub(super) fn mvc(&self, xb: f64) -> f64 {
+        if xb >= self.xhi && self.xhi_tag == EdgeTag::Clip {
+            f64::INFINITY
+        } else {
+            xb
+        }
+    }
+}
+
 /// Scratch space for building polygons; reuse one across all grid points so
 /// that the hot loop does not allocate.
 #[derive(Clone, Debug)]
@@ -622,7 +634,11 @@ impl PolygonBuilder {
         // Each vertex with its outgoing edge, counter-clockwise; of a run of
         // equal vertices the first is kept with the last one's edge.
         let mut put = |p: [f64; 2], t: EdgeTag| match v.last() {
-            Some(&last) if same(last, p) => *e.last_mut().expect("one edge per vertex") = t,
+            Some(&last) if same(last, p) => {
+                if let Some(l) = e.last_mut() {
+                    *l = t;
+                }
+            }
             _ => {
                 v.push(p);
                 e.push(t);
@@ -672,11 +688,7 @@ impl PolygonBuilder {
             e.pop();
         }
         out.unbounded = out.edges.contains(&EdgeTag::Clip);
-        if xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip {
-            f64::INFINITY
-        } else {
-            xb
-        }
+        pr.mvc(xb)
     }
 
     /// The largest admissible x at this point (eq. 14, the maximum velocity
@@ -684,11 +696,7 @@ impl PolygonBuilder {
     pub fn max_x(&mut self, rows: &Rows<'_>) -> Result<f64, PolygonError> {
         let pr = self.prepare(rows)?;
         let r = self.range(&pr)?;
-        if r.xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip {
-            Ok(f64::INFINITY)
-        } else {
-            Ok(r.xb)
-        }
+        Ok(pr.mvc(r.xb))
     }
 }
 

@@ -4,8 +4,8 @@
 //! The row-by-row builder ([`PolygonBuilder::build`]) reads each row, tests
 //! its kind and turns it into bounds one at a time; that reading costs more
 //! than the rest of the polygon. Here each point's rows are read four at a
-//! time, with no branch per row (AVX2, chosen at run time; a portable build
-//! of the same steps elsewhere):
+//! time, with no branch per row (AVX2, chosen at run time; other CPUs run
+//! the row-by-row builder at each point, which gives the same result):
 //!
 //! - a row with `alpha != 0` becomes its two bounding lines of eq. (15),
 //!   `u <= p_up + q x` and `-u <= p_low - q x` (a missing side is marked
@@ -23,7 +23,7 @@
 //! The arithmetic of every bound, line and value is the row-by-row
 //! builder's, operation for operation (no fused multiply-add), and the lines
 //! left are the same ones in the same order, so both give the same polygons
-//! bit for bit (tested, with both kernels). A point whose rows the sweep
+//! bit for bit (tested). A point whose rows the sweep
 //! does not read plainly (a coefficient not finite, a NaN bound, a bound
 //! infinite on the wrong side, a row `lo <= gamma <= hi` in nothing that
 //! fails, x bounds that clash) is built by the row-by-row builder, which
@@ -33,7 +33,7 @@
 //! the points are independent, so the split changes nothing in the result.
 
 use super::constraints::{ConstraintSet, Side};
-use super::polygon::{EdgeTag, Line, Polygon, PolygonBuilder, PolygonError, EMPTY_REL, X_ONLY_REL};
+use super::polygon::{EdgeTag, Line, Polygon, PolygonBuilder, PolygonError};
 
 /// Lanes of the vector passes (four f64 fill an AVX2 register).
 const W: usize = 4;
@@ -70,67 +70,6 @@ struct Fold {
     /// read plainly.
     xb: f64,
     klo: usize,
-}
-
-/// One row as bounds (see the module doc); the same operations as
-/// `PolygonBuilder::prepare`. With `d` the coefficient divided by (`alpha`
-/// for a row in u, `beta` for a row in x only) and `(ub, lb) = (hi, lo)` for
-/// `d > 0`, `(lo, hi)` otherwise, one pair `(ub - gamma) / d`,
-/// `(gamma - lb) / d` is the row's two lines' `p` in the first case and its
-/// bounds `x <= ...`, `-x <= ...` in the second. Returns
-/// `(pu, qu, pl, ql, xt, xb)`.
-#[inline(always)]
-fn read_row(a: f64, b: f64, c: f64, lo: f64, hi: f64) -> [f64; 6] {
-    const INF: f64 = f64::INFINITY;
-    // a, b, c all finite exactly when this sum of zeros is 0.
-    let finite = a * 0.0 + b * 0.0 + c * 0.0 == 0.0;
-    let nan_bound = lo.is_nan() || hi.is_nan();
-    let x_only = a == 0.0 || a.abs() <= X_ONLY_REL * b.abs();
-    let d = if x_only { b } else { a };
-    let inv = 1.0 / d;
-    let (ub, lb) = if d > 0.0 { (hi, lo) } else { (lo, hi) };
-    let q = -b * inv + 0.0;
-    let up = (ub - c) * inv;
-    let lp = (c - lb) * inv;
-    let b_zero = b == 0.0;
-    let slack = EMPTY_REL * (1.0 + c.abs());
-    let violated = c > hi + slack || c < lo - slack;
-    let wrong_side = up == -INF || lp == -INF;
-    let plain = finite && !nan_bound && if x_only { !(b_zero && violated) } else { !wrong_side };
-    let line = !x_only;
-    let x_bound = x_only && !b_zero;
-    [
-        if line && up < INF { up } else { f64::NAN },
-        if line { q } else { 0.0 },
-        if line && lp < INF { lp } else { f64::NAN },
-        if line { -q + 0.0 } else { 0.0 },
-        if x_bound { up } else { INF },
-        if !plain {
-            INF
-        } else if x_bound {
-            -lp
-        } else {
-            -INF
-        },
-    ]
-}
-
-/// One point's rows into the line tables (`W`-padded) and its folded x
-/// bounds, row by row.
-fn read_point_portable(rows: [&[f64]; 5], t: &mut SweepScratch) -> Fold {
-    let [a, b, c, lo, hi] = rows;
-    let mut f = Fold { xhi: f64::INFINITY, khi: usize::MAX, xb: f64::NEG_INFINITY, klo: usize::MAX };
-    for k in 0..a.len() {
-        let [pu, qu, pl, ql, xt, xb] = read_row(a[k], b[k], c[k], lo[k], hi[k]);
-        (t.pu[k], t.qu[k], t.pl[k], t.ql[k]) = (pu, qu, pl, ql);
-        if xt < f.xhi {
-            (f.xhi, f.khi) = (xt, k);
-        }
-        if xb > f.xb {
-            (f.xb, f.klo) = (xb, k);
-        }
-    }
-    f
 }
 
 /// The lines of one chain that can bound the polygon over `[x0, x1]`
@@ -444,6 +383,8 @@ fn run(
 /// the row-by-row builder itself where the sweep does not read the rows
 /// plainly.
 #[inline(always)]
+// Without x86_64 every point takes the row-by-row builder's early return.
+#[cfg_attr(not(target_arch = "x86_64"), allow(unreachable_code, unused_variables))]
 fn point(
     b: &mut PolygonBuilder,
     cs: &ConstraintSet,
@@ -457,7 +398,8 @@ fn point(
     let g = i * m..(i + 1) * m;
     let rows = [&cs.alpha[g.clone()], &cs.beta[g.clone()], &cs.gamma[g.clone()], &cs.lo[g.clone()], &cs.hi[g]];
     let f = match kernel {
-        Kernel::Portable => read_point_portable(rows, t),
+        // The row-by-row builder is the portable build of these steps.
+        Kernel::Portable => return row_by_row(b, cs, out, i, slot),
         // SAFETY: AVX2 was detected; the rows hold m entries, the tables m
         // rounded up to 4 (`sweep`).
         #[cfg(target_arch = "x86_64")]
@@ -488,8 +430,7 @@ fn point(
     let mut up = std::mem::take(&mut b.up);
     let mut low = std::mem::take(&mut b.low);
     for (p, q, lines, is_up) in [(&t.pu, &t.qu, &mut up, true), (&t.pl, &t.ql, &mut low, false)] {
-        let vector = kernel != Kernel::Portable && xhi.is_finite() && p.len() <= 64;
-        if vector {
+        if xhi.is_finite() && p.len() <= 64 {
             #[cfg(target_arch = "x86_64")]
             {
                 // SAFETY: AVX2 was detected; the tables are padded to a
@@ -522,7 +463,7 @@ fn point(
             x_max[slot] = b.assemble(&pr, r, p);
         }
         Out::MaxX(x) => {
-            x[slot] = if r.xb >= pr.xhi && pr.xhi_tag == EdgeTag::Clip { f64::INFINITY } else { r.xb };
+            x[slot] = pr.mvc(r.xb);
         }
     }
     Ok(())
@@ -556,8 +497,9 @@ impl PolygonBuilder {
         }
     }
 
-    /// Run the whole-set sweeps with the portable kernel even where AVX2 is
-    /// present (both give the same bits; for tests and benchmarks).
+    /// Run the whole-set sweeps with the portable kernel (the row-by-row
+    /// builder at each point) even where AVX2 is present (both give the same
+    /// bits; for tests and benchmarks).
     pub fn force_portable_sweep(&mut self, yes: bool) {
         self.portable_sweep = yes;
     }
