@@ -10,6 +10,7 @@ use pathdyn_core::space::constraints::ConstraintSet;
 use pathdyn_core::space::mobility::max_velocity_curve;
 use pathdyn_core::space::polygon::{Polygon, PolygonBuilder};
 use pathdyn_core::space::rows::{acceleration_rows, torque_rows, velocity_rows};
+use pathdyn_core::space::SweepKernel;
 use pathdyn_core::JointSeries;
 use std::hint::black_box;
 
@@ -78,6 +79,19 @@ fn bench(cr: &mut Criterion) {
             black_box(&xmax);
         })
     });
+    // The same sweep on each lower kernel this CPU has (a same-time A/B).
+    let kernels = SweepKernel::available();
+    eprintln!("space bench: sweep kernel {:?} (available: {kernels:?})", builder.sweep_kernel(cs.m()));
+    for &k in kernels.iter().rev().skip(1) {
+        builder.limit_sweep_kernel(k);
+        cr.bench_function(&format!("polygons+mvc {k:?} kernel 1000 points 7 joints"), |bch| {
+            bch.iter(|| {
+                builder.build_set(&cs, &mut polys, &mut xmax).unwrap();
+                black_box(&xmax);
+            })
+        });
+    }
+    builder.limit_sweep_kernel(SweepKernel::Avx512);
     cr.bench_function("polygons+mvc row by row 1000 points 7 joints", |bch| {
         bch.iter(|| {
             for i in 0..cs.points() {

@@ -9,16 +9,18 @@
 //! `X_ONLY_REL` of beta, beta = 0 with gamma inside or outside its bounds),
 //! infinite bounds on either side and on the wrong side, NaN and infinite
 //! coefficients, duplicate and parallel rows, no x bound at all, row counts
-//! that are and are not multiples of the vector width, more than 64 rows (the
-//! sweep's row-by-row prune), sets large enough to be split across threads
-//! (and the same on one thread), and both kernels (AVX2 where present,
-//! portable).
+//! that are and are not multiples of the vector widths (one to four AVX-512
+//! registers of rows, and more than 32 rows, where that kernel hands over to
+//! AVX2), more than 64 rows (the sweep's row-by-row prune), sets large enough
+//! to be split across threads (and the same on one thread), and every kernel
+//! the CPU has (AVX-512, AVX2, portable).
 
 mod support;
 
 use pathdyn_core::space::constraints::{ConstraintSet, Limit, RowTag};
 use pathdyn_core::space::mobility::{max_velocity_curve, MobilitySpace};
 use pathdyn_core::space::polygon::{Polygon, PolygonBuilder, PolygonError, X_ONLY_REL};
+use pathdyn_core::space::SweepKernel;
 use support::rng::SplitMix64 as Rng;
 
 const INF: f64 = f64::INFINITY;
@@ -147,11 +149,12 @@ fn reference(cs: &ConstraintSet) -> (Vec<Polygon>, Vec<f64>, Option<(usize, Poly
 fn check(cs: &ConstraintSet, case: &str) -> (bool, usize) {
     let (want_p, want_x, want_err) = reference(cs);
     let n = cs.points();
-    for portable in [false, true] {
+    for kernel in SweepKernel::available() {
         for single in [false, true] {
             let mut b = PolygonBuilder::new();
-            b.force_portable_sweep(portable);
-            let what = format!("{case} ({} kernel, {})", b.sweep_kernel(), if single { "one thread" } else { "pool" });
+            b.limit_sweep_kernel(kernel);
+            let what =
+                format!("{case} ({:?} kernel, {})", b.sweep_kernel(cs.m()), if single { "one thread" } else { "pool" });
             let mut polys = vec![Polygon::default(); n];
             let mut xs = vec![f64::NAN; n];
             let mut mvc = vec![f64::NAN; n];

@@ -22,6 +22,7 @@ pub mod reaction_rows;
 pub mod rows;
 pub mod surface;
 mod sweep;
+pub use sweep::SweepKernel;
 
 pub use constraints::{ConstraintSet, Limit, RowTag, Side};
 pub use mobility::{ClashingLimit, MobilitySpace, SpaceError};

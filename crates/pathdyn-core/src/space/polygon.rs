@@ -280,8 +280,8 @@ pub struct PolygonBuilder {
     vals: Vec<[f64; 2]>,
     /// Row tables of the whole-set sweep (`sweep.rs`).
     pub(super) sweep: super::sweep::SweepScratch,
-    /// The sweep runs its portable kernel even where AVX2 is present.
-    pub(super) portable_sweep: bool,
+    /// The highest kernel whole-set sweeps may run.
+    pub(super) sweep_limit: super::sweep::SweepKernel,
     /// Large sweeps may use rayon's threads.
     pub(super) parallel_sweep: bool,
     /// Half-width in u of the box closing a polygon that no limit bounds in u.
@@ -316,7 +316,7 @@ impl PolygonBuilder {
             gs: Vec::new(),
             vals: Vec::new(),
             sweep: Default::default(),
-            portable_sweep: false,
+            sweep_limit: super::sweep::SweepKernel::Avx512,
             parallel_sweep: true,
             u_box: DEFAULT_BOX,
             x_box: DEFAULT_BOX,

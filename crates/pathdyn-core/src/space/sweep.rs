@@ -3,9 +3,10 @@
 //!
 //! The row-by-row builder ([`PolygonBuilder::build`]) reads each row, tests
 //! its kind and turns it into bounds one at a time; that reading costs more
-//! than the rest of the polygon. Here each point's rows are read four at a
-//! time, with no branch per row (AVX2, chosen at run time; other CPUs run
-//! the row-by-row builder at each point, which gives the same result):
+//! than the rest of the polygon. Here each point's rows are read four (AVX2)
+//! or eight (AVX-512F) at a time, with no branch per row; the kernel is
+//! chosen at run time ([`SweepKernel`]), and other CPUs run the row-by-row
+//! builder at each point, which gives the same result:
 //!
 //! - a row with `alpha != 0` becomes its two bounding lines of eq. (15),
 //!   `u <= p_up + q x` and `-u <= p_low - q x` (a missing side is marked
@@ -17,8 +18,10 @@
 //! that cannot bound the polygon there are dropped (as `prune_lines` in the
 //! row-by-row builder: a line no lower than the lowest line at one end at
 //! both ends stays above it over the whole interval), again four rows per
-//! instruction, into a bit mask. The few lines left go through the
-//! row-by-row builder's own envelope, range and vertex code.
+//! instruction, into a bit mask. The AVX-512 kernel keeps a point of up to
+//! 32 rows in registers from the loads to the masks, with branch-free
+//! reductions. The few lines left go through the row-by-row builder's own
+//! envelope, range and vertex code.
 //!
 //! The arithmetic of every bound, line and value is the row-by-row
 //! builder's, operation for operation (no fused multiply-add), and the lines
@@ -286,19 +289,296 @@ mod avx2 {
     }
 }
 
+/// The AVX-512 kernel for points of at most [`avx512::MAX_ROWS`] rows: a
+/// point's rows, their lines, the fold and both prunes stay in registers
+/// (eight rows per instruction); only the lines' tables are stored, for the
+/// envelope code, and the prunes come back as bit masks. Reductions are
+/// branch-free (a horizontal minimum, then the first row at it), so random
+/// data costs no mispredicted branch before the envelopes.
+///
+/// The arithmetic is the AVX2 kernel's, operation for operation; the
+/// selections are the same rules (first strict minimum in row order, no NaN
+/// ever selected), so all kernels give the same bits (tested).
+#[cfg(target_arch = "x86_64")]
+// One index runs over several register arrays at once.
+#[allow(clippy::needless_range_loop)]
+mod avx512 {
+    use super::Fold;
+    use crate::space::polygon::{EMPTY_REL, X_ONLY_REL};
+    use std::arch::x86_64::*;
+
+    /// Lanes of a register.
+    pub(super) const L: usize = 8;
+    /// Rows a point may have for this kernel (four registers per table).
+    pub(super) const MAX_ROWS: usize = 32;
+
+    /// One point's result: the fold, and the rows whose upper / lower
+    /// lines are kept (`prune`, or every line where `x_hi` is infinite).
+    pub(super) struct Kept {
+        pub(super) fold: Fold,
+        pub(super) up: u32,
+        pub(super) low: u32,
+    }
+
+    #[inline(always)]
+    unsafe fn neg(v: __m512d) -> __m512d {
+        _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(v), _mm512_set1_epi64(i64::MIN)))
+    }
+
+    /// Register `c`'s eight bits of a row mask. (Masks are kept as one
+    /// `u32` per point: arrays of `__mmask8` were packed into vector
+    /// registers by LLVM, with a shuffle per access.)
+    #[inline(always)]
+    fn part(bits: u32, c: usize) -> __mmask8 {
+        (bits >> (L * c)) as u8
+    }
+
+    /// Smallest `v` over the rows in `sel`; +inf when `sel` is empty.
+    #[inline(always)]
+    unsafe fn min_over<const C: usize>(v: &[__m512d; C], sel: u32) -> f64 {
+        let inf = _mm512_set1_pd(f64::INFINITY);
+        let mut m = inf;
+        for c in 0..C {
+            m = _mm512_mask_min_pd(m, part(sel, c), m, v[c]);
+        }
+        _mm512_reduce_min_pd(m)
+    }
+
+    /// Largest `v` over the rows in `sel`; -inf when `sel` is empty.
+    #[inline(always)]
+    unsafe fn max_over<const C: usize>(v: &[__m512d; C], sel: u32) -> f64 {
+        let mut m = _mm512_set1_pd(f64::NEG_INFINITY);
+        for c in 0..C {
+            m = _mm512_mask_max_pd(m, part(sel, c), m, v[c]);
+        }
+        _mm512_reduce_max_pd(m)
+    }
+
+    /// The rows of `sel` where `v == t`.
+    #[inline(always)]
+    unsafe fn equal<const C: usize>(v: &[__m512d; C], sel: u32, t: f64) -> u32 {
+        let t = _mm512_set1_pd(t);
+        let mut b = 0u32;
+        for c in 0..C {
+            b |= (_mm512_mask_cmp_pd_mask::<_CMP_EQ_OQ>(part(sel, c), v[c], t) as u32) << (L * c);
+        }
+        b
+    }
+
+    /// `v` at row `k` (by constant register indices, so that the registers
+    /// need not live in memory).
+    #[inline(always)]
+    unsafe fn lane<const C: usize>(v: &[__m512d; C], k: usize) -> f64 {
+        let mut r = 0.0;
+        for c in 0..C {
+            if k / L == c {
+                let idx = _mm512_set1_epi64((k % L) as i64);
+                r = _mm512_cvtsd_f64(_mm512_permutexvar_pd(idx, v[c]));
+            }
+        }
+        r
+    }
+
+    /// The first row of `sel` at the extreme `target` of `v`, with its own
+    /// value (equal to `target` but for the sign of a zero);
+    /// `(usize::MAX, none)` when there is none.
+    #[inline(always)]
+    unsafe fn first_at<const C: usize>(v: &[__m512d; C], sel: u32, target: f64, none: f64) -> (usize, f64) {
+        let b = equal(v, sel, target);
+        if b == 0 {
+            return (usize::MAX, none);
+        }
+        let k = b.trailing_zeros() as usize;
+        (k, if target == 0.0 { lane(v, k) } else { target })
+    }
+
+    /// `prune_lines` on the lines `p + q x` of the rows in `ok` over
+    /// `[x0, x1]` (finite): the first lexicographic minimum of `(value at
+    /// x0, value at x1)`, that of `(value at x1, value at x0)`, and every
+    /// line below both of them at the other end. A line whose value is NaN
+    /// is never kept (as in the other kernels, where it never compares).
+    #[inline(always)]
+    unsafe fn prune<const C: usize>(p: &[__m512d; C], q: &[__m512d; C], ok: u32, x0: f64, x1: f64) -> u32 {
+        let (vx0, vx1) = (_mm512_set1_pd(x0), _mm512_set1_pd(x1));
+        let zero = _mm512_setzero_pd();
+        let (mut v0, mut v1, mut okv) = ([zero; C], [zero; C], 0u32);
+        for c in 0..C {
+            v0[c] = _mm512_add_pd(p[c], _mm512_mul_pd(q[c], vx0));
+            v1[c] = _mm512_add_pd(p[c], _mm512_mul_pd(q[c], vx1));
+            okv |= (_mm512_mask_cmp_pd_mask::<_CMP_ORD_Q>(part(ok, c), v0[c], v1[c]) as u32) << (L * c);
+        }
+        let at0 = equal(&v0, okv, min_over(&v0, okv));
+        let a1 = min_over(&v1, at0);
+        let at1 = equal(&v1, okv, min_over(&v1, okv));
+        let b0 = min_over(&v0, at1);
+        let (best0, best1) = (equal(&v1, at0, a1), equal(&v0, at1, b0));
+        let (va1, vb0) = (_mm512_set1_pd(a1), _mm512_set1_pd(b0));
+        let mut below = 0u32;
+        for c in 0..C {
+            let k = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(part(okv, c), v1[c], va1);
+            below |= (_mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(k, v0[c], vb0) as u32) << (L * c);
+        }
+        below | (best0 & best0.wrapping_neg()) | (best1 & best1.wrapping_neg())
+    }
+
+    /// One point of `C` registers of rows (`m` = `rows[i].len()`,
+    /// `m <= 8 C`): lines into the tables, fold, prunes.
+    ///
+    /// # Safety
+    /// The CPU must have AVX-512F; the five row slices hold `m` entries and
+    /// the four tables at least `8 C`.
+    #[target_feature(enable = "avx512f")]
+    pub(super) unsafe fn point<const C: usize>(rows: [&[f64]; 5], t: [&mut [f64]; 4]) -> Kept {
+        let m = rows[0].len();
+        debug_assert!(m <= L * C && t.iter().all(|v| v.len() >= L * C));
+        let zero = _mm512_setzero_pd();
+        let inf = _mm512_set1_pd(f64::INFINITY);
+        let ninf = _mm512_set1_pd(f64::NEG_INFINITY);
+        let nan = _mm512_set1_pd(f64::NAN);
+        let one = _mm512_set1_pd(1.0);
+        let xrel = _mm512_set1_pd(X_ONLY_REL);
+        let erel = _mm512_set1_pd(EMPTY_REL);
+        let (mut pu, mut qu, mut pl, mut ql) = ([zero; C], [zero; C], [zero; C], [zero; C]);
+        let (mut xt, mut xb) = ([zero; C], [zero; C]);
+        let (mut oku, mut okl, mut has_t, mut has_b) = (0u32, 0u32, 0u32, 0u32);
+        // The register loop, unrolled by hand: LLVM does not unroll a body
+        // this large, and a loop index into the register arrays would keep
+        // them in memory.
+        macro_rules! chunk {
+            ($c:expr) => {{
+                let c: usize = $c;
+                let k = c * L;
+                // Rows past the end read as 0 <= 0 <= 0: x only, no bound.
+                let mask: __mmask8 = if k + L <= m { 0xff } else { ((1u32 << (m - k)) - 1) as u8 };
+                let load = |s: &[f64]| _mm512_maskz_loadu_pd(mask, s.as_ptr().add(k));
+                let (a, b, cc, lo, hi) = (load(rows[0]), load(rows[1]), load(rows[2]), load(rows[3]), load(rows[4]));
+                let sum = _mm512_add_pd(
+                    _mm512_add_pd(_mm512_mul_pd(a, zero), _mm512_mul_pd(b, zero)),
+                    _mm512_mul_pd(cc, zero),
+                );
+                let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(sum, zero);
+                let nan_bound = _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(lo, hi);
+                let x_only = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, zero)
+                    | _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(a), _mm512_mul_pd(xrel, _mm512_abs_pd(b)));
+                let d = _mm512_mask_blend_pd(x_only, a, b);
+                let inv = _mm512_div_pd(one, d);
+                let pos = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d, zero);
+                let ub = _mm512_mask_blend_pd(pos, lo, hi);
+                let lb = _mm512_mask_blend_pd(pos, hi, lo);
+                let q = _mm512_add_pd(_mm512_mul_pd(neg(b), inv), zero);
+                let up = _mm512_mul_pd(_mm512_sub_pd(ub, cc), inv);
+                let lp = _mm512_mul_pd(_mm512_sub_pd(cc, lb), inv);
+                let b_zero = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(b, zero);
+                let constant = x_only & b_zero;
+                let slack = _mm512_mul_pd(erel, _mm512_add_pd(one, _mm512_abs_pd(cc)));
+                let violated = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(cc, _mm512_add_pd(hi, slack))
+                    | _mm512_cmp_pd_mask::<_CMP_LT_OQ>(cc, _mm512_sub_pd(lo, slack));
+                let wrong = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(up, ninf) | _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(lp, ninf);
+                let not_plain = !finite | nan_bound | (constant & violated) | (!x_only & wrong);
+                let line = !x_only;
+                let (ku, kl) = (
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, up, inf),
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, lp, inf),
+                );
+                pu[c] = _mm512_mask_blend_pd(ku, nan, up);
+                pl[c] = _mm512_mask_blend_pd(kl, nan, lp);
+                qu[c] = _mm512_maskz_mov_pd(line, q);
+                ql[c] = _mm512_maskz_mov_pd(line, _mm512_add_pd(neg(q), zero));
+                let x_bound = x_only & !b_zero;
+                // Bounds on x; NaN (0 * inf from a huge reciprocal) bounds
+                // nothing, as in the other kernels; a row not read plainly
+                // makes the lower bound +inf.
+                let nl = neg(lp);
+                let kt = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(x_bound, up, inf);
+                let kb = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(x_bound, nl, ninf) | not_plain;
+                xt[c] = up;
+                xb[c] = _mm512_mask_blend_pd(not_plain, nl, inf);
+                oku |= (ku as u32) << k;
+                okl |= (kl as u32) << k;
+                has_t |= (kt as u32) << k;
+                has_b |= (kb as u32) << k;
+                _mm512_storeu_pd(t[0].as_mut_ptr().add(k), pu[c]);
+                _mm512_storeu_pd(t[1].as_mut_ptr().add(k), qu[c]);
+                _mm512_storeu_pd(t[2].as_mut_ptr().add(k), pl[c]);
+                _mm512_storeu_pd(t[3].as_mut_ptr().add(k), ql[c]);
+            }};
+        }
+        chunk!(0);
+        if C > 1 {
+            chunk!(1);
+        }
+        if C > 2 {
+            chunk!(2);
+        }
+        if C > 3 {
+            chunk!(3);
+        }
+        let (khi, xhi) = first_at(&xt, has_t, min_over(&xt, has_t), f64::INFINITY);
+        let (klo, xbv) = first_at(&xb, has_b, max_over(&xb, has_b), f64::NEG_INFINITY);
+        let fold = Fold { xhi, khi, xb: xbv, klo };
+        let plain = xbv < f64::INFINITY && xbv.max(0.0) <= xhi;
+        if !plain {
+            return Kept { fold, up: 0, low: 0 };
+        }
+        if !xhi.is_finite() {
+            return Kept { fold, up: oku, low: okl };
+        }
+        let x0 = if xbv > 0.0 { xbv } else { 0.0 };
+        Kept { fold, up: prune(&pu, &qu, oku, x0, xhi), low: prune(&pl, &ql, okl, x0, xhi) }
+    }
+}
+
 /// What to produce at each point.
 enum Out<'o> {
     Polygons { polygons: &'o mut [Polygon], x_max: &'o mut [f64] },
     MaxX(&'o mut [f64]),
 }
 
-/// Which kernels run.
-#[derive(Clone, Copy, PartialEq)]
-enum Kernel {
+/// The instruction set of a whole-set sweep's kernel (all give the same
+/// bits; tested). Ordered: a limit of `Avx2` allows `Portable` and `Avx2`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum SweepKernel {
+    /// The row-by-row builder at each point ([`PolygonBuilder::build`]).
     Portable,
-    #[cfg(target_arch = "x86_64")]
+    /// x86-64 AVX2: rows read four at a time, lines pruned into bit masks.
     Avx2,
+    /// x86-64 AVX-512F: a point of at most 32 rows held in registers, fold
+    /// and prunes branch-free; sets of more rows run the AVX2 kernel.
+    Avx512,
 }
+
+impl SweepKernel {
+    /// The kernels this CPU runs, `Portable` first.
+    pub fn available() -> Vec<SweepKernel> {
+        let mut v = vec![SweepKernel::Portable];
+        #[cfg(target_arch = "x86_64")]
+        {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                v.push(SweepKernel::Avx2);
+            }
+            if std::arch::is_x86_feature_detected!("avx512f") {
+                v.push(SweepKernel::Avx512);
+            }
+        }
+        v
+    }
+
+    /// The best kernel this CPU runs no higher than `limit`, for sets of
+    /// `m` rows.
+    fn choose(limit: SweepKernel, m: usize) -> SweepKernel {
+        let best = SweepKernel::available().into_iter().filter(|&k| k <= limit).max().unwrap_or(SweepKernel::Portable);
+        #[cfg(target_arch = "x86_64")]
+        if best == SweepKernel::Avx512 && m > avx512::MAX_ROWS {
+            return SweepKernel::Avx2;
+        }
+        let _ = m;
+        best
+    }
+}
+
+/// Tables are padded to a multiple of this (the AVX-512 kernel stores whole
+/// registers of eight rows; the AVX2 kernel, four).
+const PAD: usize = 8;
 
 /// Row entries (points times rows) below which a sweep stays on one
 /// thread: 65536 entries are about 0.8 ms of work; handing tasks to rayon's
@@ -307,20 +587,12 @@ enum Kernel {
 /// no faster on two threads.
 const PARALLEL_MIN_ENTRIES: usize = 65536;
 
-fn kernel() -> Kernel {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        return Kernel::Avx2;
-    }
-    Kernel::Portable
-}
-
 /// The sweep: points split into one contiguous run per thread of rayon's
 /// pool where the set is large enough, each run with a builder of its own
 /// (the points are independent, so the result does not depend on the
 /// split). The error is that of the first point in grid order.
 fn sweep(b: &mut PolygonBuilder, cs: &ConstraintSet, out: Out<'_>) -> Result<(), (usize, PolygonError)> {
-    let kernel = if b.portable_sweep { Kernel::Portable } else { kernel() };
+    let kernel = SweepKernel::choose(b.sweep_limit, cs.m());
     let n = cs.points();
     let threads = if b.parallel_sweep { rayon::current_num_threads() } else { 1 };
     if threads < 2 || n < 2 || n * cs.m() < PARALLEL_MIN_ENTRIES {
@@ -330,7 +602,7 @@ fn sweep(b: &mut PolygonBuilder, cs: &ConstraintSet, out: Out<'_>) -> Result<(),
     let chunk = n.div_ceil(threads);
     let fresh = || {
         let mut c = PolygonBuilder::new();
-        (c.u_box, c.x_box, c.portable_sweep, c.parallel_sweep) = (b.u_box, b.x_box, b.portable_sweep, false);
+        (c.u_box, c.x_box, c.sweep_limit, c.parallel_sweep) = (b.u_box, b.x_box, b.sweep_limit, false);
         c
     };
     let results: Vec<Result<(), (usize, PolygonError)>> = match out {
@@ -361,12 +633,12 @@ fn sweep(b: &mut PolygonBuilder, cs: &ConstraintSet, out: Out<'_>) -> Result<(),
 fn run(
     b: &mut PolygonBuilder,
     cs: &ConstraintSet,
-    kernel: Kernel,
+    kernel: SweepKernel,
     mut out: Out<'_>,
     range: std::ops::Range<usize>,
 ) -> Result<(), (usize, PolygonError)> {
     let mut t = std::mem::take(&mut b.sweep);
-    t.resize(cs.m().div_ceil(W) * W);
+    t.resize(cs.m().div_ceil(PAD) * PAD);
     let mut result = Ok(());
     let i0 = range.start;
     for i in range {
@@ -389,7 +661,7 @@ fn point(
     b: &mut PolygonBuilder,
     cs: &ConstraintSet,
     t: &mut SweepScratch,
-    kernel: Kernel,
+    kernel: SweepKernel,
     out: &mut Out<'_>,
     i: usize,
     slot: usize,
@@ -397,13 +669,30 @@ fn point(
     let m = cs.m();
     let g = i * m..(i + 1) * m;
     let rows = [&cs.alpha[g.clone()], &cs.beta[g.clone()], &cs.gamma[g.clone()], &cs.lo[g.clone()], &cs.hi[g]];
-    let f = match kernel {
-        // The row-by-row builder is the portable build of these steps.
-        Kernel::Portable => return row_by_row(b, cs, out, i, slot),
-        // SAFETY: AVX2 was detected; the rows hold m entries, the tables m
-        // rounded up to 4 (`sweep`).
+    let (f, kept) = match kernel {
+        // The row-by-row builder is the portable build of these steps (and
+        // the only kernel `choose` gives off x86-64).
         #[cfg(target_arch = "x86_64")]
-        Kernel::Avx2 => unsafe { avx2::read_point(rows, t) },
+        SweepKernel::Portable => return row_by_row(b, cs, out, i, slot),
+        #[cfg(not(target_arch = "x86_64"))]
+        _ => return row_by_row(b, cs, out, i, slot),
+        // SAFETY: AVX2 was detected; the rows hold m entries, the tables m
+        // rounded up to 8 (`run`).
+        #[cfg(target_arch = "x86_64")]
+        SweepKernel::Avx2 => (unsafe { avx2::read_point(rows, t) }, None),
+        // SAFETY: AVX-512F was detected and m <= 32 (`SweepKernel::choose`);
+        // the tables hold m rounded up to 8 (`run`).
+        #[cfg(target_arch = "x86_64")]
+        SweepKernel::Avx512 => unsafe {
+            let tables = [&mut t.pu[..], &mut t.qu[..], &mut t.pl[..], &mut t.ql[..]];
+            let k = match m {
+                0..=8 => avx512::point::<1>(rows, tables),
+                9..=16 => avx512::point::<2>(rows, tables),
+                17..=24 => avx512::point::<3>(rows, tables),
+                _ => avx512::point::<4>(rows, tables),
+            };
+            (k.fold, Some([k.up, k.low]))
+        },
     };
     let Fold { xhi, khi, xb, klo } = f;
     // Plain rows and x bounds that do not clash (or meet within rounding);
@@ -429,8 +718,18 @@ fn point(
     };
     let mut up = std::mem::take(&mut b.up);
     let mut low = std::mem::take(&mut b.low);
-    for (p, q, lines, is_up) in [(&t.pu, &t.qu, &mut up, true), (&t.pl, &t.ql, &mut low, false)] {
-        if xhi.is_finite() && p.len() <= 64 {
+    for (c, (p, q, lines, is_up)) in
+        [(&t.pu, &t.qu, &mut up, true), (&t.pl, &t.ql, &mut low, false)].into_iter().enumerate()
+    {
+        if let Some(kept) = kept {
+            let mut bits = kept[c];
+            lines.clear();
+            while bits != 0 {
+                let k = bits.trailing_zeros() as usize;
+                lines.push(Line { p: p[k], q: q[k], tag: side(k, is_up) });
+                bits &= bits - 1;
+            }
+        } else if xhi.is_finite() && p.len() <= 64 {
             #[cfg(target_arch = "x86_64")]
             {
                 // SAFETY: AVX2 was detected; the tables are padded to a
@@ -488,20 +787,16 @@ fn row_by_row(
 }
 
 impl PolygonBuilder {
-    /// Which kernel the whole-set sweeps run here: `"avx2"` or `"portable"`.
-    pub fn sweep_kernel(&self) -> &'static str {
-        match if self.portable_sweep { Kernel::Portable } else { kernel() } {
-            Kernel::Portable => "portable",
-            #[cfg(target_arch = "x86_64")]
-            Kernel::Avx2 => "avx2",
-        }
+    /// The kernel whole-set sweeps of `m` rows run here: the best this CPU
+    /// has within the limit ([`PolygonBuilder::limit_sweep_kernel`]).
+    pub fn sweep_kernel(&self, m: usize) -> SweepKernel {
+        SweepKernel::choose(self.sweep_limit, m)
     }
 
-    /// Run the whole-set sweeps with the portable kernel (the row-by-row
-    /// builder at each point) even where AVX2 is present (both give the same
-    /// bits; for tests and benchmarks).
-    pub fn force_portable_sweep(&mut self, yes: bool) {
-        self.portable_sweep = yes;
+    /// Run whole-set sweeps on no kernel above `limit` (default: the
+    /// best; for tests and benchmarks, as all give the same bits).
+    pub fn limit_sweep_kernel(&mut self, limit: SweepKernel) {
+        self.sweep_limit = limit;
     }
 
     /// Let large whole-set sweeps use rayon's threads (the default) or keep
