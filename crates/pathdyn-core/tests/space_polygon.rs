@@ -351,3 +351,57 @@ fn degenerate_polygons() {
     let s = set(&[[f64::NAN, 1.0, 0.0, -1.0, 1.0]]);
     assert!(matches!(b.build(&s.rows(), &mut p), Err(PolygonError::NotFinite { row: 0 })));
 }
+
+/// A row in x only whose bound is infinite on the wrong side (x >= +inf or
+/// x <= -inf) admits nothing: the polygon is empty and names that side, as
+/// for a line's wrong-side bound. (It used to pass with x_lo = x_hi = +inf
+/// and vertices (NaN, inf).) `u_interval`, which tests each x directly,
+/// agrees that no x is admissible.
+#[test]
+fn x_rows_with_a_wrong_side_infinite_bound_are_empty() {
+    use pathdyn_core::space::constraints::ConstraintSet;
+    use pathdyn_core::space::SweepKernel;
+    let mut b = PolygonBuilder::new();
+    let mut p = Polygon::default();
+    let line = [1.0, 0.5, 0.0, -3.0, 3.0];
+    // (beta, lo, hi, the side that must be named)
+    let cases = [
+        (1.1, INF, INF, Side::Lower),
+        (1.1, -INF, -INF, Side::Upper),
+        (-0.7, INF, INF, Side::Lower),
+        (-0.7, -INF, -INF, Side::Upper),
+        (2.0, 1e308, INF, Side::Lower), // (lo - gamma) / beta overflows: x >= inf
+    ];
+    for (beta, lo, hi, side) in cases {
+        let gamma = if lo == 1e308 { -1e308 } else { 0.0 };
+        for rows in [vec![[0.0, beta, gamma, lo, hi]], vec![line, [0.0, beta, gamma, lo, hi]]] {
+            let s = set(&rows);
+            let k = rows.len() - 1;
+            let want = EdgeTag::Row { row: k, side };
+            match b.build(&s.rows(), &mut p) {
+                Err(PolygonError::Empty(e)) => assert_eq!(e.clash, vec![want], "{rows:?}"),
+                other => panic!("{rows:?}: {other:?} {p:?}"),
+            }
+            assert!(b.max_x(&s.rows()).is_err(), "{rows:?}");
+            for x in [0.0, 1.0, 1e300] {
+                assert!(!u_interval(&s.rows(), x).is_feasible(), "{rows:?} at x = {x}");
+            }
+            // The whole-set sweeps name the same point and side on every kernel.
+            let mut cs = ConstraintSet::new(vec![0.0, 1.0]);
+            for (j, r) in rows.iter().enumerate() {
+                let tag = pathdyn_core::space::RowTag { joint: Some(j), limit: pathdyn_core::space::Limit::Torque };
+                let r = *r;
+                cs.push_row(tag, move |_| (r[0], r[1], r[2], r[3], r[4]));
+            }
+            for kernel in SweepKernel::available() {
+                b.limit_sweep_kernel(kernel);
+                let (mut polys, mut xs) = (vec![Polygon::default(); 2], vec![0.0; 2]);
+                match b.build_set(&cs, &mut polys, &mut xs) {
+                    Err((0, PolygonError::Empty(e))) => assert_eq!(e.clash, vec![want], "{kernel:?} {rows:?}"),
+                    other => panic!("{kernel:?} {rows:?}: {other:?}"),
+                }
+            }
+            b.limit_sweep_kernel(SweepKernel::Avx512);
+        }
+    }
+}

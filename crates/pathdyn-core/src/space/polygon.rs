@@ -361,6 +361,16 @@ impl PolygonBuilder {
             } else {
                 ((lo - c) * inv, lower, (hi - c) * inv, upper)
             };
+            // x <= -inf (hi = -inf, or lo = +inf with beta < 0) or
+            // x >= +inf: nothing satisfies this row, as a line's bound on
+            // the wrong side (also where a huge bound overflows). Without
+            // this, x_lo = x_hi = +inf passed for a polygon at infinity.
+            if top == f64::NEG_INFINITY {
+                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![top_tag] }));
+            }
+            if bot == f64::INFINITY {
+                return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![bot_tag] }));
+            }
             if top < xhi {
                 xhi = top;
                 xhi_tag = top_tag;
