@@ -190,7 +190,7 @@ fn sweeps_equal_the_row_by_row_builder_bit_for_bit() {
     let (mut failed, mut points, mut compared, mut sets) = (0, 0, 0, 0);
     for case in 0..400 {
         let m = match case % 5 {
-            0 => 1 + rng.below(8),
+            0 => rng.below(9), // no rows at all for some
             1 => 4 * (1 + rng.below(6)),
             2 => 9 + rng.below(30),
             3 => 60 + rng.below(12), // more than 64 for some

@@ -638,7 +638,8 @@ fn run(
     range: std::ops::Range<usize>,
 ) -> Result<(), (usize, PolygonError)> {
     let mut t = std::mem::take(&mut b.sweep);
-    t.resize(cs.m().div_ceil(PAD) * PAD);
+    // At least one register: the AVX-512 kernel stores one even for m = 0.
+    t.resize(cs.m().div_ceil(PAD).max(1) * PAD);
     let mut result = Ok(());
     let i0 = range.start;
     for i in range {
