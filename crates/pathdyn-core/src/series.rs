@@ -17,7 +17,7 @@ impl JointSeries {
 
     /// From flat row-major data; `data.len()` must be a multiple of `n`.
     pub fn from_flat(n: usize, data: Vec<f64>) -> Self {
-        assert!(n > 0 && data.len() % n == 0, "flat data does not split into rows of {n}");
+        assert!(n > 0 && data.len().is_multiple_of(n), "flat data does not split into rows of {n}");
         Self { n, data }
     }
 

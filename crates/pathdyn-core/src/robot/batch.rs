@@ -399,7 +399,7 @@ fn sweep(chain: &Chain, input: [&[f64]; 3], output: Outputs) {
     if n == 0 || len == 0 {
         return;
     }
-    assert!(len % n == 0, "path_coefficients_grid: {len} values are not whole rows of {n} joints");
+    assert!(len.is_multiple_of(n), "path_coefficients_grid: {len} values are not whole rows of {n} joints");
     let joints: Vec<JointModel> = chain.joints.iter().map(JointModel::new).collect();
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx2") {

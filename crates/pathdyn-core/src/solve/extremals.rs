@@ -1449,7 +1449,7 @@ fn clipped_curves(w: &Work, x0: f64, x1: f64) -> Result<(Vec<f64>, Vec<Extremal>
     // The row of half-plane `q` of the list below and its side.
     let row_of = |q: usize| -> (usize, Side) {
         let k = (q / 2) % m;
-        (k, if q % 2 == 0 { Side::Upper } else { Side::Lower })
+        (k, if q.is_multiple_of(2) { Side::Upper } else { Side::Lower })
     };
     for i in (0..n - 1).rev() {
         let d = s[i + 1] - s[i];

@@ -363,7 +363,7 @@ impl lp2::Planes for StagePlanes<'_> {
         let (a, b, g) = (r.alpha[k], r.beta[k], r.gamma[k]);
         if a == 0.0 {
             NEVER
-        } else if p % 2 == 0 {
+        } else if p.is_multiple_of(2) {
             HalfPlane { a: [a, b], b: r.hi[k] - g }
         } else {
             HalfPlane { a: [-a, -b], b: g - r.lo[k] }

@@ -226,7 +226,7 @@ mod avx2 {
     #[target_feature(enable = "avx2")]
     pub(super) unsafe fn prune_mask(p: &[f64], q: &[f64], x0: f64, x1: f64) -> u64 {
         let n = p.len();
-        debug_assert!(n % W == 0 && n <= 64 && q.len() >= n);
+        debug_assert!(n.is_multiple_of(W) && n <= 64 && q.len() >= n);
         let (vx0, vx1) = (_mm256_set1_pd(x0), _mm256_set1_pd(x1));
         let inf = _mm256_set1_pd(f64::INFINITY);
         let (pp, qp) = (p.as_ptr(), q.as_ptr());
