@@ -3,6 +3,9 @@
 //! physically plausible coefficients: a = M q' with M symmetric positive
 //! definite, gravity below the torque limits so that rest is admissible.
 //!
+//! The whole-set sweep is timed on the best kernel this CPU has and again on
+//! each lower one (`SweepKernel`), in the same binary: a same-time A/B.
+//!
 //! Run briefly: `cargo bench -p pathdyn-core --bench space -- --warm-up-time 1 --measurement-time 2`
 
 use criterion::{criterion_group, Criterion};

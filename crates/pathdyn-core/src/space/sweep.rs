@@ -548,25 +548,31 @@ pub enum SweepKernel {
 }
 
 impl SweepKernel {
+    /// Whether this CPU runs `self`.
+    fn runs_here(self) -> bool {
+        match self {
+            SweepKernel::Portable => true,
+            #[cfg(target_arch = "x86_64")]
+            SweepKernel::Avx2 => std::arch::is_x86_feature_detected!("avx2"),
+            #[cfg(target_arch = "x86_64")]
+            SweepKernel::Avx512 => std::arch::is_x86_feature_detected!("avx512f"),
+            #[cfg(not(target_arch = "x86_64"))]
+            _ => false,
+        }
+    }
+
     /// The kernels this CPU runs, `Portable` first.
     pub fn available() -> Vec<SweepKernel> {
-        let mut v = vec![SweepKernel::Portable];
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                v.push(SweepKernel::Avx2);
-            }
-            if std::arch::is_x86_feature_detected!("avx512f") {
-                v.push(SweepKernel::Avx512);
-            }
-        }
-        v
+        [SweepKernel::Portable, SweepKernel::Avx2, SweepKernel::Avx512].into_iter().filter(|k| k.runs_here()).collect()
     }
 
     /// The best kernel this CPU runs no higher than `limit`, for sets of
     /// `m` rows.
     fn choose(limit: SweepKernel, m: usize) -> SweepKernel {
-        let best = SweepKernel::available().into_iter().filter(|&k| k <= limit).max().unwrap_or(SweepKernel::Portable);
+        let best = [SweepKernel::Avx512, SweepKernel::Avx2]
+            .into_iter()
+            .find(|&k| k <= limit && k.runs_here())
+            .unwrap_or(SweepKernel::Portable);
         #[cfg(target_arch = "x86_64")]
         if best == SweepKernel::Avx512 && m > avx512::MAX_ROWS {
             return SweepKernel::Avx2;
