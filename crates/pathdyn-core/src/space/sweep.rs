@@ -41,7 +41,7 @@ use super::polygon::{EdgeTag, Line, Polygon, PolygonBuilder, PolygonError};
 /// Lanes of the vector passes (four f64 fill an AVX2 register).
 const W: usize = 4;
 
-/// One point's lines, entry `row` (padded to a multiple of [`W`]).
+/// One point's lines, entry `row` (padded to a multiple of [`PAD`]).
 #[derive(Clone, Debug, Default)]
 pub(super) struct SweepScratch {
     /// `p` of the upper line `u <= p + q x` of a row (NaN: none).
@@ -73,6 +73,15 @@ struct Fold {
     /// read plainly.
     xb: f64,
     klo: usize,
+}
+
+impl Fold {
+    /// Plain rows and x bounds that do not clash (or meet within rounding);
+    /// anything else, NaN included, goes to the row-by-row builder.
+    #[inline(always)]
+    fn plain(&self) -> bool {
+        self.xb < f64::INFINITY && self.xb.max(0.0) <= self.xhi
+    }
 }
 
 /// The lines of one chain that can bound the polygon over `[x0, x1]`
@@ -516,8 +525,7 @@ mod avx512 {
         let (khi, xhi) = first_at(&xt, has_t, min_over(&xt, has_t), f64::INFINITY);
         let (klo, xbv) = first_at(&xb, has_b, max_over(&xb, has_b), f64::NEG_INFINITY);
         let fold = Fold { xhi, khi, xb: xbv, klo };
-        let plain = xbv < f64::INFINITY && xbv.max(0.0) <= xhi;
-        if !plain {
+        if !fold.plain() {
             return Kept { fold, up: 0, low: 0 };
         }
         if !xhi.is_finite() {
@@ -702,10 +710,7 @@ fn point(
         },
     };
     let Fold { xhi, khi, xb, klo } = f;
-    // Plain rows and x bounds that do not clash (or meet within rounding);
-    // anything else, NaN included, goes to the row-by-row builder.
-    let plain = xb < f64::INFINITY && xb.max(0.0) <= xhi;
-    if !plain {
+    if !f.plain() {
         return row_by_row(b, cs, out, i, slot);
     }
     let (alpha, beta) = (rows[0], rows[1]);
