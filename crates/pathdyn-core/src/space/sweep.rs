@@ -733,20 +733,18 @@ fn point(
     for (c, (p, q, lines, is_up)) in
         [(&t.pu, &t.qu, &mut up, true), (&t.pl, &t.ql, &mut low, false)].into_iter().enumerate()
     {
-        if let Some(kept) = kept {
-            let mut bits = kept[c];
-            lines.clear();
-            while bits != 0 {
-                let k = bits.trailing_zeros() as usize;
-                lines.push(Line { p: p[k], q: q[k], tag: side(k, is_up) });
-                bits &= bits - 1;
-            }
-        } else if xhi.is_finite() && p.len() <= 64 {
+        // The rows whose lines are kept, as a bit mask where a kernel gave
+        // one (AVX-512) or can give one (AVX2, x_hi finite, at most 64 rows).
+        let bits = match kept {
+            Some(kept) => Some(u64::from(kept[c])),
             #[cfg(target_arch = "x86_64")]
-            {
-                // SAFETY: AVX2 was detected; the tables are padded to a
-                // multiple of 4 and hold at most 64 entries.
-                let mut bits = unsafe { avx2::prune_mask(p, q, xlo, xhi) };
+            // SAFETY: AVX2 was detected; the tables are padded to a
+            // multiple of 4 and hold at most 64 entries.
+            None if xhi.is_finite() && p.len() <= 64 => Some(unsafe { avx2::prune_mask(p, q, xlo, xhi) }),
+            None => None,
+        };
+        match bits {
+            Some(mut bits) => {
                 lines.clear();
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
@@ -754,8 +752,7 @@ fn point(
                     bits &= bits - 1;
                 }
             }
-        } else {
-            chain_lines_portable(&p[..m], &q[..m], xlo, xhi, lines, &|k| side(k, is_up));
+            None => chain_lines_portable(&p[..m], &q[..m], xlo, xhi, lines, &|k| side(k, is_up)),
         }
         if lines.is_empty() {
             lines.push(Line { p: b.u_box, q: 0.0, tag: EdgeTag::Clip });
