@@ -9,9 +9,10 @@
 //! `X_ONLY_REL` of beta, beta = 0 with gamma inside or outside its bounds),
 //! infinite bounds on either side and on the wrong side, NaN and infinite
 //! coefficients, duplicate and parallel rows, no x bound at all, row counts
-//! that are and are not multiples of the vector widths (one to four AVX-512
-//! registers of rows, and more than 32 rows, where that kernel hands over to
-//! AVX2), more than 64 rows (the sweep's row-by-row prune), sets large enough
+//! that are and are not multiples of the vector widths, point counts that
+//! are and are not multiples of the AVX-512 kernel's blocks of eight, more
+//! than 64 rows (where that kernel hands over to AVX2, and the AVX2 kernel
+//! to the row-by-row prune), sets large enough
 //! to be split across threads (and the same on one thread), and every kernel
 //! the CPU has (AVX-512, AVX2, portable).
 
@@ -218,6 +219,34 @@ fn sweeps_equal_the_row_by_row_builder_bit_for_bit() {
     // Both outcomes are exercised, most polygons are compared.
     assert!(failed >= 20 && failed <= sets - 100, "{failed} of {sets} sets fail");
     assert!(compared * 2 > points, "{compared} of {points} polygons compared");
+}
+
+/// Lines whose values overflow to +inf at both ends of the x range (huge
+/// intercepts and slopes over a range far from 0): the row-by-row prune
+/// keeps the first of them, a choice a running minimum started at +inf
+/// cannot make (the AVX-512 kernel hands such points to the row-by-row
+/// builder). Points without them sit beside them in the same blocks.
+#[test]
+fn lines_at_infinity_at_both_ends_of_the_x_range_are_kept_as_the_row_by_row_builder_keeps_them() {
+    let n = 21; // two blocks of eight points and a part of one
+    let huge = |i: usize| i % 3 != 1;
+    let mut cs = ConstraintSet::new((0..n).map(|i| i as f64).collect());
+    let tag = |k| RowTag { joint: Some(k), limit: Limit::Torque };
+    // u <= 1.7e308 + 5e11 x twice (or an ordinary line), u >= -1, and
+    // 1e297 <= x <= 2e297.
+    for k in 0..2 {
+        cs.push_row(tag(k), |i| {
+            if huge(i) {
+                (1.0, -5e11, 0.0, -INF, 1.7e308)
+            } else {
+                (1.0, -1.0 - k as f64, 0.0, -INF, 5.0)
+            }
+        });
+    }
+    cs.push_row(tag(2), |_| (1.0, 0.0, 0.0, -1.0, INF));
+    cs.push_row(tag(3), |_| (0.0, 1.0, 0.0, 1e297, 2e297));
+    let (failed, compared) = check(&cs, "lines at +inf");
+    assert!(!failed && compared == n);
 }
 
 #[test]

@@ -3,8 +3,8 @@
 //!
 //! The row-by-row builder ([`PolygonBuilder::build`]) reads each row, tests
 //! its kind and turns it into bounds one at a time; that reading costs more
-//! than the rest of the polygon. Here each point's rows are read four (AVX2)
-//! or eight (AVX-512F) at a time, with no branch per row; the kernel is
+//! than the rest of the polygon. Here the rows are read four (AVX2) or
+//! eight (AVX-512F) at a time, with no branch per row; the kernel is
 //! chosen at run time ([`SweepKernel`]), and other CPUs run the row-by-row
 //! builder at each point, which gives the same result:
 //!
@@ -17,11 +17,11 @@
 //! Then every line is evaluated at both ends of `[x_lo, x_hi]` and the lines
 //! that cannot bound the polygon there are dropped (as `prune_lines` in the
 //! row-by-row builder: a line no lower than the lowest line at one end at
-//! both ends stays above it over the whole interval), again four rows per
-//! instruction, into a bit mask. The AVX-512 kernel keeps a point of up to
-//! 32 rows in registers from the loads to the masks, with branch-free
-//! reductions. The few lines left go through the row-by-row builder's own
-//! envelope, range and vertex code.
+//! both ends stays above it over the whole interval), into a bit mask. The
+//! AVX-512 kernel turns the loop around: it takes eight points at once, one
+//! per lane, and runs over their rows, so that the fold and the prunes are
+//! running minima (no reduction across a register). The few lines left go
+//! through the row-by-row builder's own envelope, range and vertex code.
 //!
 //! The arithmetic of every bound, line and value is the row-by-row
 //! builder's, operation for operation (no fused multiply-add), and the lines
@@ -41,7 +41,8 @@ use super::polygon::{EdgeTag, Line, Polygon, PolygonBuilder, PolygonError};
 /// Lanes of the vector passes (four f64 fill an AVX2 register).
 const W: usize = 4;
 
-/// One point's lines, entry `row` (padded to a multiple of [`PAD`]).
+/// One point's lines, entry `row` (AVX2 kernel; padded to a multiple of [`W`]), or a
+/// block's, entry `row * 8 + lane` (AVX-512 kernel).
 #[derive(Clone, Debug, Default)]
 pub(super) struct SweepScratch {
     /// `p` of the upper line `u <= p + q x` of a row (NaN: none).
@@ -52,14 +53,24 @@ pub(super) struct SweepScratch {
     pl: Vec<f64>,
     /// Its slope.
     ql: Vec<f64>,
+    /// The AVX-512 kernel's values of the lines at both ends of the x range
+    /// (four entries per table entry).
+    vals: Vec<f64>,
+    /// The AVX-512 kernel's lanes with a line, per row.
+    lines: Vec<u8>,
 }
 
 impl SweepScratch {
-    fn resize(&mut self, len: usize) {
+    /// Tables of `len` entries, for sets of `m` rows.
+    fn resize(&mut self, len: usize, m: usize) {
         for v in [&mut self.pu, &mut self.qu, &mut self.pl, &mut self.ql] {
             v.clear();
             v.resize(len, f64::NAN);
         }
+        self.vals.clear();
+        self.vals.resize(4 * len, f64::NAN);
+        self.lines.clear();
+        self.lines.resize(m, 0);
     }
 }
 
@@ -298,35 +309,57 @@ mod avx2 {
     }
 }
 
-/// The AVX-512 kernel for points of at most [`avx512::MAX_ROWS`] rows: a
-/// point's rows, their lines, the fold and both prunes stay in registers
-/// (eight rows per instruction); only the lines' tables are stored, for the
-/// envelope code, and the prunes come back as bit masks. Reductions are
-/// branch-free (a horizontal minimum, then the first row at it), so random
-/// data costs no mispredicted branch before the envelopes.
+/// The AVX-512 kernel: eight grid points at once, one per lane, for sets of
+/// at most [`avx512::MAX_ROWS`] rows. Row `k` of the eight points is
+/// gathered into one register, so every step is elementwise over points:
+/// the lines of eq. (15), the x bounds of eqs. (13-14) folded as running
+/// minima / maxima over the rows, and the prunes as running lexicographic
+/// minima; no step reduces across a register, so a point's chain of
+/// dependent steps is as short as its rows are many, and eight such chains
+/// run side by side. The lines' tables are stored row by row (`k * 8 +
+/// lane`) for the envelope code; the kept rows come back as one `u64` mask
+/// per point.
 ///
-/// The arithmetic is the AVX2 kernel's, operation for operation; the
-/// selections are the same rules (first strict minimum in row order, no NaN
-/// ever selected), so all kernels give the same bits (tested).
+/// The arithmetic is the AVX2 kernel's, operation for operation; a running
+/// minimum by strict comparison keeps the first row at the minimum, which is
+/// the other kernels' rule; so all kernels give the same bits (tested). The
+/// one selection a running minimum cannot make from its `+inf` start (every
+/// line of a point at `+inf` at both ends) sends that point to the
+/// row-by-row builder.
 #[cfg(target_arch = "x86_64")]
-// One index runs over several register arrays at once.
-#[allow(clippy::needless_range_loop)]
 mod avx512 {
     use super::Fold;
     use crate::space::polygon::{EMPTY_REL, X_ONLY_REL};
     use std::arch::x86_64::*;
 
-    /// Lanes of a register.
+    /// Lanes of a register: points per block.
     pub(super) const L: usize = 8;
-    /// Rows a point may have for this kernel (four registers per table).
-    pub(super) const MAX_ROWS: usize = 32;
+    /// Rows a set may have for this kernel (a point's kept rows are a `u64`).
+    pub(super) const MAX_ROWS: usize = 64;
 
-    /// One point's result: the fold, and the rows whose upper / lower
-    /// lines are kept (`prune`, or every line where `x_hi` is infinite).
-    pub(super) struct Kept {
-        pub(super) fold: Fold,
-        pub(super) up: u32,
-        pub(super) low: u32,
+    /// One block's result, per lane.
+    pub(super) struct Block {
+        pub(super) fold: [Fold; L],
+        /// The rows whose upper / lower lines are kept (`prune`, or every
+        /// line where `x_hi` is infinite).
+        pub(super) up: [u64; L],
+        pub(super) low: [u64; L],
+        /// Lanes for the row-by-row builder: rows not read plainly, x bounds
+        /// that clash, or a prune a running minimum cannot decide.
+        pub(super) slow: u8,
+    }
+
+    /// The tables a block writes, each of `8 m` entries (`k * 8 + lane`):
+    /// the lines (as `SweepScratch`) and their values at both ends.
+    pub(super) struct Tables<'t> {
+        pub(super) pu: &'t mut [f64],
+        pub(super) qu: &'t mut [f64],
+        pub(super) pl: &'t mut [f64],
+        pub(super) ql: &'t mut [f64],
+        /// Values of the upper / lower lines at `x0` and `x1` (the prune's).
+        pub(super) vals: &'t mut [f64],
+        /// Lanes where row `k` has a line (upper or lower).
+        pub(super) lines: &'t mut [u8],
     }
 
     #[inline(always)]
@@ -334,112 +367,45 @@ mod avx512 {
         _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(v), _mm512_set1_epi64(i64::MIN)))
     }
 
-    /// Register `c`'s eight bits of a row mask. (Masks are kept as one
-    /// `u32` per point: arrays of `__mmask8` were packed into vector
-    /// registers by LLVM, with a shuffle per access.)
-    #[inline(always)]
-    fn part(bits: u32, c: usize) -> __mmask8 {
-        (bits >> (L * c)) as u8
+    /// A running lexicographic minimum of `(v, w)` over rows, first row at
+    /// the minimum kept (strict comparisons), rows outside `ok` skipped.
+    #[derive(Clone, Copy)]
+    struct Lexi {
+        v: __m512d,
+        w: __m512d,
+        row: __m512i,
     }
 
-    /// Smallest `v` over the rows in `sel`; +inf when `sel` is empty.
-    #[inline(always)]
-    unsafe fn min_over<const C: usize>(v: &[__m512d; C], sel: u32) -> f64 {
-        let inf = _mm512_set1_pd(f64::INFINITY);
-        let mut m = inf;
-        for c in 0..C {
-            m = _mm512_mask_min_pd(m, part(sel, c), m, v[c]);
+    impl Lexi {
+        #[inline(always)]
+        unsafe fn new() -> Lexi {
+            let inf = _mm512_set1_pd(f64::INFINITY);
+            Lexi { v: inf, w: inf, row: _mm512_set1_epi64(-1) }
         }
-        _mm512_reduce_min_pd(m)
+
+        #[inline(always)]
+        unsafe fn push(&mut self, ok: __mmask8, v: __m512d, w: __m512d, k: __m512i) {
+            let lt = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(ok, v, self.v);
+            let eq = _mm512_mask_cmp_pd_mask::<_CMP_EQ_OQ>(ok, v, self.v);
+            let take = lt | _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(eq, w, self.w);
+            self.v = _mm512_mask_mov_pd(self.v, take, v);
+            self.w = _mm512_mask_mov_pd(self.w, take, w);
+            self.row = _mm512_mask_mov_epi64(self.row, take, k);
+        }
     }
 
-    /// Largest `v` over the rows in `sel`; -inf when `sel` is empty.
-    #[inline(always)]
-    unsafe fn max_over<const C: usize>(v: &[__m512d; C], sel: u32) -> f64 {
-        let mut m = _mm512_set1_pd(f64::NEG_INFINITY);
-        for c in 0..C {
-            m = _mm512_mask_max_pd(m, part(sel, c), m, v[c]);
-        }
-        _mm512_reduce_max_pd(m)
-    }
-
-    /// The rows of `sel` where `v == t`.
-    #[inline(always)]
-    unsafe fn equal<const C: usize>(v: &[__m512d; C], sel: u32, t: f64) -> u32 {
-        let t = _mm512_set1_pd(t);
-        let mut b = 0u32;
-        for c in 0..C {
-            b |= (_mm512_mask_cmp_pd_mask::<_CMP_EQ_OQ>(part(sel, c), v[c], t) as u32) << (L * c);
-        }
-        b
-    }
-
-    /// `v` at row `k` (by constant register indices, so that the registers
-    /// need not live in memory).
-    #[inline(always)]
-    unsafe fn lane<const C: usize>(v: &[__m512d; C], k: usize) -> f64 {
-        let mut r = 0.0;
-        for c in 0..C {
-            if k / L == c {
-                let idx = _mm512_set1_epi64((k % L) as i64);
-                r = _mm512_cvtsd_f64(_mm512_permutexvar_pd(idx, v[c]));
-            }
-        }
-        r
-    }
-
-    /// The first row of `sel` at the extreme `target` of `v`, with its own
-    /// value (equal to `target` but for the sign of a zero);
-    /// `(usize::MAX, none)` when there is none.
-    #[inline(always)]
-    unsafe fn first_at<const C: usize>(v: &[__m512d; C], sel: u32, target: f64, none: f64) -> (usize, f64) {
-        let b = equal(v, sel, target);
-        if b == 0 {
-            return (usize::MAX, none);
-        }
-        let k = b.trailing_zeros() as usize;
-        (k, if target == 0.0 { lane(v, k) } else { target })
-    }
-
-    /// `prune_lines` on the lines `p + q x` of the rows in `ok` over
-    /// `[x0, x1]` (finite): the first lexicographic minimum of `(value at
-    /// x0, value at x1)`, that of `(value at x1, value at x0)`, and every
-    /// line below both of them at the other end. A line whose value is NaN
-    /// is never kept (as in the other kernels, where it never compares).
-    #[inline(always)]
-    unsafe fn prune<const C: usize>(p: &[__m512d; C], q: &[__m512d; C], ok: u32, x0: f64, x1: f64) -> u32 {
-        let (vx0, vx1) = (_mm512_set1_pd(x0), _mm512_set1_pd(x1));
-        let zero = _mm512_setzero_pd();
-        let (mut v0, mut v1, mut okv) = ([zero; C], [zero; C], 0u32);
-        for c in 0..C {
-            v0[c] = _mm512_add_pd(p[c], _mm512_mul_pd(q[c], vx0));
-            v1[c] = _mm512_add_pd(p[c], _mm512_mul_pd(q[c], vx1));
-            okv |= (_mm512_mask_cmp_pd_mask::<_CMP_ORD_Q>(part(ok, c), v0[c], v1[c]) as u32) << (L * c);
-        }
-        let at0 = equal(&v0, okv, min_over(&v0, okv));
-        let a1 = min_over(&v1, at0);
-        let at1 = equal(&v1, okv, min_over(&v1, okv));
-        let b0 = min_over(&v0, at1);
-        let (best0, best1) = (equal(&v1, at0, a1), equal(&v0, at1, b0));
-        let (va1, vb0) = (_mm512_set1_pd(a1), _mm512_set1_pd(b0));
-        let mut below = 0u32;
-        for c in 0..C {
-            let k = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(part(okv, c), v1[c], va1);
-            below |= (_mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(k, v0[c], vb0) as u32) << (L * c);
-        }
-        below | (best0 & best0.wrapping_neg()) | (best1 & best1.wrapping_neg())
-    }
-
-    /// One point of `C` registers of rows (`m` = `rows[i].len()`,
-    /// `m <= 8 C`): lines into the tables, fold, prunes.
+    /// Points `i0 .. i0 + lanes` (`lanes <= 8`) of a set of `m` rows:
+    /// lines into the tables, fold, prunes.
     ///
     /// # Safety
-    /// The CPU must have AVX-512F; the five row slices hold `m` entries and
-    /// the four tables at least `8 C`.
+    /// The CPU must have AVX-512F; the five row slices hold the whole set
+    /// (`(i0 + lanes) * m` entries at least), `m <= MAX_ROWS`, and the
+    /// tables `8 m` entries (`vals`: `32 m`; `lines`: `m`).
     #[target_feature(enable = "avx512f")]
-    pub(super) unsafe fn point<const C: usize>(rows: [&[f64]; 5], t: [&mut [f64]; 4]) -> Kept {
-        let m = rows[0].len();
-        debug_assert!(m <= L * C && t.iter().all(|v| v.len() >= L * C));
+    pub(super) unsafe fn block(rows: [&[f64]; 5], m: usize, i0: usize, lanes: usize, t: Tables<'_>) -> Block {
+        debug_assert!(lanes >= 1 && lanes <= L && m <= MAX_ROWS);
+        debug_assert!(rows.iter().all(|r| r.len() >= (i0 + lanes) * m));
+        debug_assert!(t.pu.len() >= L * m && t.vals.len() >= 4 * L * m && t.lines.len() >= m);
         let zero = _mm512_setzero_pd();
         let inf = _mm512_set1_pd(f64::INFINITY);
         let ninf = _mm512_set1_pd(f64::NEG_INFINITY);
@@ -447,92 +413,158 @@ mod avx512 {
         let one = _mm512_set1_pd(1.0);
         let xrel = _mm512_set1_pd(X_ONLY_REL);
         let erel = _mm512_set1_pd(EMPTY_REL);
-        let (mut pu, mut qu, mut pl, mut ql) = ([zero; C], [zero; C], [zero; C], [zero; C]);
-        let (mut xt, mut xb) = ([zero; C], [zero; C]);
-        let (mut oku, mut okl, mut has_t, mut has_b) = (0u32, 0u32, 0u32, 0u32);
-        // The register loop, unrolled by hand: LLVM does not unroll a body
-        // this large, and a loop index into the register arrays would keep
-        // them in memory.
-        macro_rules! chunk {
-            ($c:expr) => {{
-                let c: usize = $c;
-                let k = c * L;
-                // Rows past the end read as 0 <= 0 <= 0: x only, no bound.
-                let mask: __mmask8 = if k + L <= m { 0xff } else { ((1u32 << (m - k)) - 1) as u8 };
-                let load = |s: &[f64]| _mm512_maskz_loadu_pd(mask, s.as_ptr().add(k));
-                let (a, b, cc, lo, hi) = (load(rows[0]), load(rows[1]), load(rows[2]), load(rows[3]), load(rows[4]));
-                let sum = _mm512_add_pd(
-                    _mm512_add_pd(_mm512_mul_pd(a, zero), _mm512_mul_pd(b, zero)),
-                    _mm512_mul_pd(cc, zero),
-                );
-                let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(sum, zero);
-                let nan_bound = _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(lo, hi);
-                let x_only = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, zero)
-                    | _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(a), _mm512_mul_pd(xrel, _mm512_abs_pd(b)));
-                let d = _mm512_mask_blend_pd(x_only, a, b);
-                let inv = _mm512_div_pd(one, d);
-                let pos = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d, zero);
-                let ub = _mm512_mask_blend_pd(pos, lo, hi);
-                let lb = _mm512_mask_blend_pd(pos, hi, lo);
-                let q = _mm512_add_pd(_mm512_mul_pd(neg(b), inv), zero);
-                let up = _mm512_mul_pd(_mm512_sub_pd(ub, cc), inv);
-                let lp = _mm512_mul_pd(_mm512_sub_pd(cc, lb), inv);
-                let b_zero = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(b, zero);
-                let constant = x_only & b_zero;
+        let live: __mmask8 = ((1u32 << lanes) - 1) as u8;
+        let step: [i64; L] = std::array::from_fn(|l| (l * m) as i64);
+        let offsets = _mm512_loadu_epi64(step.as_ptr());
+        let base = i0 * m;
+        // Running fold: smallest upper bound on x / largest lower bound,
+        // with their rows (-1: none).
+        let (mut xhi, mut khi) = (inf, _mm512_set1_epi64(-1));
+        let (mut xb, mut klo) = (ninf, _mm512_set1_epi64(-1));
+        let (mut up_rows, mut low_rows) = (_mm512_setzero_si512(), _mm512_setzero_si512());
+        let mut not_plain: __mmask8 = 0;
+        for k in 0..m {
+            // Dead lanes read as 0 <= 0 <= 0: x only, no bound.
+            let gather = |s: &[f64]| _mm512_mask_i64gather_pd::<8>(zero, live, offsets, s.as_ptr().add(base + k));
+            let (a, b, cc, lo, hi) =
+                (gather(rows[0]), gather(rows[1]), gather(rows[2]), gather(rows[3]), gather(rows[4]));
+            let sum =
+                _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(a, zero), _mm512_mul_pd(b, zero)), _mm512_mul_pd(cc, zero));
+            let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(sum, zero);
+            let nan_bound = _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(lo, hi);
+            let x_only = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, zero)
+                | _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(a), _mm512_mul_pd(xrel, _mm512_abs_pd(b)));
+            let d = _mm512_mask_blend_pd(x_only, a, b);
+            let inv = _mm512_div_pd(one, d);
+            let pos = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d, zero);
+            let ub = _mm512_mask_blend_pd(pos, lo, hi);
+            let lb = _mm512_mask_blend_pd(pos, hi, lo);
+            let q = _mm512_add_pd(_mm512_mul_pd(neg(b), inv), zero);
+            let up = _mm512_mul_pd(_mm512_sub_pd(ub, cc), inv);
+            let lp = _mm512_mul_pd(_mm512_sub_pd(cc, lb), inv);
+            let b_zero = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(b, zero);
+            let constant = x_only & b_zero;
+            // Rows `lo <= gamma <= hi` (a joint that does not move makes
+            // some): tested only where a lane has one.
+            let bad_constant = if constant == 0 {
+                0
+            } else {
                 let slack = _mm512_mul_pd(erel, _mm512_add_pd(one, _mm512_abs_pd(cc)));
                 let violated = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(cc, _mm512_add_pd(hi, slack))
                     | _mm512_cmp_pd_mask::<_CMP_LT_OQ>(cc, _mm512_sub_pd(lo, slack));
-                let wrong = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(up, ninf) | _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(lp, ninf);
-                let not_plain = !finite | nan_bound | (constant & violated) | (!x_only & wrong);
-                let line = !x_only;
-                let (ku, kl) = (
-                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, up, inf),
-                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, lp, inf),
+                constant & violated
+            };
+            let wrong = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(up, ninf) | _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(lp, ninf);
+            not_plain |= !finite | nan_bound | bad_constant | (!x_only & wrong);
+            let line = !x_only;
+            let ku = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, up, inf);
+            let kl = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, lp, inf);
+            let at = k * L;
+            _mm512_storeu_pd(t.pu.as_mut_ptr().add(at), _mm512_mask_blend_pd(ku, nan, up));
+            _mm512_storeu_pd(t.pl.as_mut_ptr().add(at), _mm512_mask_blend_pd(kl, nan, lp));
+            _mm512_storeu_pd(t.qu.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, q));
+            _mm512_storeu_pd(t.ql.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, _mm512_add_pd(neg(q), zero)));
+            *t.lines.get_unchecked_mut(k) = ku | kl;
+            let bit = _mm512_set1_epi64(1i64 << k);
+            up_rows = _mm512_mask_or_epi64(up_rows, ku, up_rows, bit);
+            low_rows = _mm512_mask_or_epi64(low_rows, kl, low_rows, bit);
+            // Bounds on x. Starting from +inf / -inf, a strict comparison
+            // admits only bounds below +inf / above -inf, never NaN (0 * inf
+            // from a huge reciprocal), and keeps the first row at the extreme.
+            let x_bound = x_only & !b_zero;
+            let row = _mm512_set1_epi64(k as i64);
+            let lt = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(x_bound, up, xhi);
+            xhi = _mm512_mask_mov_pd(xhi, lt, up);
+            khi = _mm512_mask_mov_epi64(khi, lt, row);
+            let nl = neg(lp);
+            let gt = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(x_bound, nl, xb);
+            xb = _mm512_mask_mov_pd(xb, gt, nl);
+            klo = _mm512_mask_mov_epi64(klo, gt, row);
+        }
+        // `Fold::plain`, lane by lane.
+        let plain = live
+            & !not_plain
+            & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(xb, inf)
+            & _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_max_pd(xb, zero), xhi);
+        // The prunes (`prune_lines`) where x_hi is finite, over
+        // [max(x_lo, 0), x_hi].
+        let prune = plain & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(xhi, inf);
+        let mut slow = !plain & live;
+        if prune != 0 {
+            let x0 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(xb, zero), zero, xb);
+            let x1 = xhi;
+            // Per side: the first lexicographic minimum of (value at x0,
+            // value at x1) and that of (value at x1, value at x0).
+            let (mut u0, mut u1, mut l0, mut l1) = (Lexi::new(), Lexi::new(), Lexi::new(), Lexi::new());
+            let (mut any_u, mut any_l): (__mmask8, __mmask8) = (0, 0);
+            let vals = t.vals.as_mut_ptr();
+            for k in 0..m {
+                if *t.lines.get_unchecked(k) & prune == 0 {
+                    continue;
+                }
+                let at = k * L;
+                let row = _mm512_set1_epi64(k as i64);
+                let (pu, qu) = (_mm512_loadu_pd(t.pu.as_ptr().add(at)), _mm512_loadu_pd(t.qu.as_ptr().add(at)));
+                let (pl, ql) = (_mm512_loadu_pd(t.pl.as_ptr().add(at)), _mm512_loadu_pd(t.ql.as_ptr().add(at)));
+                let (v0, v1) = (_mm512_add_pd(pu, _mm512_mul_pd(qu, x0)), _mm512_add_pd(pu, _mm512_mul_pd(qu, x1)));
+                let (w0, w1) = (_mm512_add_pd(pl, _mm512_mul_pd(ql, x0)), _mm512_add_pd(pl, _mm512_mul_pd(ql, x1)));
+                let ok_u = _mm512_mask_cmp_pd_mask::<_CMP_ORD_Q>(prune, v0, v1);
+                let ok_l = _mm512_mask_cmp_pd_mask::<_CMP_ORD_Q>(prune, w0, w1);
+                any_u |= ok_u;
+                any_l |= ok_l;
+                u0.push(ok_u, v0, v1, row);
+                u1.push(ok_u, v1, v0, row);
+                l0.push(ok_l, w0, w1, row);
+                l1.push(ok_l, w1, w0, row);
+                let at = 4 * at;
+                _mm512_storeu_pd(vals.add(at), v0);
+                _mm512_storeu_pd(vals.add(at + L), v1);
+                _mm512_storeu_pd(vals.add(at + 2 * L), w0);
+                _mm512_storeu_pd(vals.add(at + 3 * L), w1);
+            }
+            // Every line below both best lines at the other end, and the
+            // best lines themselves (a shift by the row -1 gives 0).
+            let none = _mm512_set1_epi64(-1);
+            let ones = _mm512_set1_epi64(1);
+            let mut keep_u = _mm512_or_si512(_mm512_sllv_epi64(ones, u0.row), _mm512_sllv_epi64(ones, u1.row));
+            let mut keep_l = _mm512_or_si512(_mm512_sllv_epi64(ones, l0.row), _mm512_sllv_epi64(ones, l1.row));
+            for k in 0..m {
+                if *t.lines.get_unchecked(k) & prune == 0 {
+                    continue;
+                }
+                let at = 4 * k * L;
+                let (v0, v1) = (_mm512_loadu_pd(vals.add(at)), _mm512_loadu_pd(vals.add(at + L)));
+                let (w0, w1) = (_mm512_loadu_pd(vals.add(at + 2 * L)), _mm512_loadu_pd(vals.add(at + 3 * L)));
+                let bit = _mm512_set1_epi64(1i64 << k);
+                let bu = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(prune, v1, u0.w),
+                    v0,
+                    u1.w,
                 );
-                pu[c] = _mm512_mask_blend_pd(ku, nan, up);
-                pl[c] = _mm512_mask_blend_pd(kl, nan, lp);
-                qu[c] = _mm512_maskz_mov_pd(line, q);
-                ql[c] = _mm512_maskz_mov_pd(line, _mm512_add_pd(neg(q), zero));
-                let x_bound = x_only & !b_zero;
-                // Bounds on x; NaN (0 * inf from a huge reciprocal) bounds
-                // nothing, as in the other kernels; a row not read plainly
-                // makes the lower bound +inf.
-                let nl = neg(lp);
-                let kt = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(x_bound, up, inf);
-                let kb = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(x_bound, nl, ninf) | not_plain;
-                xt[c] = up;
-                xb[c] = _mm512_mask_blend_pd(not_plain, nl, inf);
-                oku |= (ku as u32) << k;
-                okl |= (kl as u32) << k;
-                has_t |= (kt as u32) << k;
-                has_b |= (kb as u32) << k;
-                _mm512_storeu_pd(t[0].as_mut_ptr().add(k), pu[c]);
-                _mm512_storeu_pd(t[1].as_mut_ptr().add(k), qu[c]);
-                _mm512_storeu_pd(t[2].as_mut_ptr().add(k), pl[c]);
-                _mm512_storeu_pd(t[3].as_mut_ptr().add(k), ql[c]);
-            }};
+                let bl = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(prune, w1, l0.w),
+                    w0,
+                    l1.w,
+                );
+                keep_u = _mm512_mask_or_epi64(keep_u, bu, keep_u, bit);
+                keep_l = _mm512_mask_or_epi64(keep_l, bl, keep_l, bit);
+            }
+            up_rows = _mm512_mask_mov_epi64(up_rows, prune, keep_u);
+            low_rows = _mm512_mask_mov_epi64(low_rows, prune, keep_l);
+            // A side with lines but no first minimum: all at +inf at both ends.
+            slow |= (any_u & _mm512_cmpeq_epi64_mask(u0.row, none)) | (any_l & _mm512_cmpeq_epi64_mask(l0.row, none));
         }
-        chunk!(0);
-        if C > 1 {
-            chunk!(1);
-        }
-        if C > 2 {
-            chunk!(2);
-        }
-        if C > 3 {
-            chunk!(3);
-        }
-        let (khi, xhi) = first_at(&xt, has_t, min_over(&xt, has_t), f64::INFINITY);
-        let (klo, xbv) = first_at(&xb, has_b, max_over(&xb, has_b), f64::NEG_INFINITY);
-        let fold = Fold { xhi, khi, xb: xbv, klo };
-        if !fold.plain() {
-            return Kept { fold, up: 0, low: 0 };
-        }
-        if !xhi.is_finite() {
-            return Kept { fold, up: oku, low: okl };
-        }
-        let x0 = if xbv > 0.0 { xbv } else { 0.0 };
-        Kept { fold, up: prune(&pu, &qu, oku, x0, xhi), low: prune(&pl, &ql, okl, x0, xhi) }
+        let (mut vhi, mut vkhi, mut vb, mut vklo) = ([0.0; L], [0i64; L], [0.0; L], [0i64; L]);
+        _mm512_storeu_pd(vhi.as_mut_ptr(), xhi);
+        _mm512_storeu_epi64(vkhi.as_mut_ptr(), khi);
+        _mm512_storeu_pd(vb.as_mut_ptr(), xb);
+        _mm512_storeu_epi64(vklo.as_mut_ptr(), klo);
+        let (mut up, mut low) = ([0u64; L], [0u64; L]);
+        _mm512_storeu_epi64(up.as_mut_ptr() as *mut i64, up_rows);
+        _mm512_storeu_epi64(low.as_mut_ptr() as *mut i64, low_rows);
+        let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
+        let fold = std::array::from_fn(|l| Fold { xhi: vhi[l], khi: row(vkhi[l]), xb: vb[l], klo: row(vklo[l]) });
+        Block { fold, up, low, slow }
     }
 }
 
@@ -550,8 +582,9 @@ pub enum SweepKernel {
     Portable,
     /// x86-64 AVX2: rows read four at a time, lines pruned into bit masks.
     Avx2,
-    /// x86-64 AVX-512F: a point of at most 32 rows held in registers, fold
-    /// and prunes branch-free; sets of more rows run the AVX2 kernel.
+    /// x86-64 AVX-512F: eight points at once, one per lane, fold and prunes
+    /// as running minima over the rows; sets of more than 64 rows run the
+    /// AVX2 kernel.
     Avx512,
 }
 
@@ -590,9 +623,8 @@ impl SweepKernel {
     }
 }
 
-/// Tables are padded to a multiple of this (the AVX-512 kernel stores whole
-/// registers of eight rows; the AVX2 kernel, four).
-const PAD: usize = 8;
+/// Points per block of the AVX-512 kernel (lanes of a register).
+const BLOCK: usize = 8;
 
 /// Row entries (points times rows) below which a sweep stays on one
 /// thread: 65536 entries are about 0.8 ms of work; handing tasks to rayon's
@@ -652,23 +684,91 @@ fn run(
     range: std::ops::Range<usize>,
 ) -> Result<(), (usize, PolygonError)> {
     let mut t = std::mem::take(&mut b.sweep);
-    // At least one register: the AVX-512 kernel stores one even for m = 0.
-    t.resize(cs.m().div_ceil(PAD).max(1) * PAD);
-    let mut result = Ok(());
+    let m = cs.m();
+    t.resize(if kernel == SweepKernel::Avx512 { m * BLOCK } else { m.div_ceil(W) * W }, m);
     let i0 = range.start;
-    for i in range {
-        if let Err(e) = point(b, cs, &mut t, kernel, &mut out, i, i - i0) {
-            result = Err((i, e));
-            break;
+    let mut result = Ok(());
+    match kernel {
+        #[cfg(target_arch = "x86_64")]
+        SweepKernel::Avx512 => {
+            let mut i = range.start;
+            'blocks: while i < range.end {
+                let lanes = (range.end - i).min(BLOCK);
+                let rows = [&cs.alpha[..], &cs.beta, &cs.gamma, &cs.lo, &cs.hi];
+                let tables = avx512::Tables {
+                    pu: &mut t.pu,
+                    qu: &mut t.qu,
+                    pl: &mut t.pl,
+                    ql: &mut t.ql,
+                    vals: &mut t.vals,
+                    lines: &mut t.lines,
+                };
+                // SAFETY: AVX-512F was detected and m <= 64 (`SweepKernel::choose`);
+                // the row slices hold the whole set (`check`), the tables were
+                // sized for blocks of this set just above.
+                let blk = unsafe { avx512::block(rows, m, i, lanes, tables) };
+                for l in 0..lanes {
+                    let r = if blk.slow & (1 << l) != 0 {
+                        row_by_row(b, cs, &mut out, i + l, i + l - i0)
+                    } else {
+                        let kept = Kept::Mask([blk.up[l], blk.low[l]]);
+                        finish(
+                            b,
+                            cs,
+                            &t,
+                            View { stride: BLOCK, lane: l },
+                            blk.fold[l],
+                            kept,
+                            &mut out,
+                            i + l,
+                            i + l - i0,
+                        )
+                    };
+                    if let Err(e) = r {
+                        result = Err((i + l, e));
+                        break 'blocks;
+                    }
+                }
+                i += lanes;
+            }
+        }
+        _ => {
+            for i in range {
+                if let Err(e) = point(b, cs, &mut t, kernel, &mut out, i, i - i0) {
+                    result = Err((i, e));
+                    break;
+                }
+            }
         }
     }
     b.sweep = t;
     result
 }
 
-/// One point: fold, lines, then the row-by-row builder's envelope code; or
-/// the row-by-row builder itself where the sweep does not read the rows
-/// plainly.
+/// How the kernel gave the lines each envelope keeps.
+enum Kept {
+    /// As bit masks of rows, upper then lower.
+    Mask([u64; 2]),
+    /// Not at all: every line in the tables goes through `prune_lines`.
+    Prune,
+}
+
+/// Where row `k` of the point being finished sits in the tables.
+#[derive(Clone, Copy)]
+struct View {
+    stride: usize,
+    lane: usize,
+}
+
+impl View {
+    #[inline(always)]
+    fn at(self, k: usize) -> usize {
+        k * self.stride + self.lane
+    }
+}
+
+/// One point on the AVX2 kernel (or the row-by-row builder): fold, lines,
+/// then `finish`.
 #[inline(always)]
 // Without x86_64 every point takes the row-by-row builder's early return.
 #[cfg_attr(not(target_arch = "x86_64"), allow(unreachable_code, unused_variables))]
@@ -684,36 +784,50 @@ fn point(
     let m = cs.m();
     let g = i * m..(i + 1) * m;
     let rows = [&cs.alpha[g.clone()], &cs.beta[g.clone()], &cs.gamma[g.clone()], &cs.lo[g.clone()], &cs.hi[g]];
-    let (f, kept) = match kernel {
+    let f = match kernel {
+        // SAFETY: AVX2 was detected; the rows hold m entries, the tables m
+        // rounded up to 4 (`run`).
+        #[cfg(target_arch = "x86_64")]
+        SweepKernel::Avx2 => unsafe { avx2::read_point(rows, t) },
         // The row-by-row builder is the portable build of these steps (and
         // the only kernel `choose` gives off x86-64).
-        #[cfg(target_arch = "x86_64")]
-        SweepKernel::Portable => return row_by_row(b, cs, out, i, slot),
-        #[cfg(not(target_arch = "x86_64"))]
         _ => return row_by_row(b, cs, out, i, slot),
-        // SAFETY: AVX2 was detected; the rows hold m entries, the tables m
-        // rounded up to 8 (`run`).
-        #[cfg(target_arch = "x86_64")]
-        SweepKernel::Avx2 => (unsafe { avx2::read_point(rows, t) }, None),
-        // SAFETY: AVX-512F was detected and m <= 32 (`SweepKernel::choose`);
-        // the tables hold m rounded up to 8 (`run`).
-        #[cfg(target_arch = "x86_64")]
-        SweepKernel::Avx512 => unsafe {
-            let tables = [&mut t.pu[..], &mut t.qu[..], &mut t.pl[..], &mut t.ql[..]];
-            let k = match m {
-                0..=8 => avx512::point::<1>(rows, tables),
-                9..=16 => avx512::point::<2>(rows, tables),
-                17..=24 => avx512::point::<3>(rows, tables),
-                _ => avx512::point::<4>(rows, tables),
-            };
-            (k.fold, Some([k.up, k.low]))
-        },
     };
-    let Fold { xhi, khi, xb, klo } = f;
     if !f.plain() {
         return row_by_row(b, cs, out, i, slot);
     }
-    let (alpha, beta) = (rows[0], rows[1]);
+    let mut kept = Kept::Prune;
+    #[cfg(target_arch = "x86_64")]
+    if f.xhi.is_finite() && t.pu.len() <= 64 {
+        let x0 = if f.xb > 0.0 { f.xb } else { 0.0 };
+        // SAFETY: AVX2 was detected; the tables are padded to a multiple of
+        // 4 and hold at most 64 entries.
+        kept = unsafe {
+            Kept::Mask([avx2::prune_mask(&t.pu, &t.qu, x0, f.xhi), avx2::prune_mask(&t.pl, &t.ql, x0, f.xhi)])
+        };
+    }
+    finish(b, cs, t, View { stride: 1, lane: 0 }, f, kept, out, i, slot)
+}
+
+/// A point whose rows read plainly, from its fold and its lines in the
+/// tables: the kept lines, then the row-by-row builder's envelope, range and
+/// vertex code.
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn finish(
+    b: &mut PolygonBuilder,
+    cs: &ConstraintSet,
+    t: &SweepScratch,
+    view: View,
+    f: Fold,
+    kept: Kept,
+    out: &mut Out<'_>,
+    i: usize,
+    slot: usize,
+) -> Result<(), PolygonError> {
+    let m = cs.m();
+    let Fold { xhi, khi, xb, klo } = f;
+    let (alpha, beta) = (&cs.alpha[i * m..(i + 1) * m], &cs.beta[i * m..(i + 1) * m]);
     let (xlo, xlo_tag) = if xb > 0.0 {
         (xb, EdgeTag::Row { row: klo, side: if beta[klo] > 0.0 { Side::Lower } else { Side::Upper } })
     } else {
@@ -733,26 +847,20 @@ fn point(
     for (c, (p, q, lines, is_up)) in
         [(&t.pu, &t.qu, &mut up, true), (&t.pl, &t.ql, &mut low, false)].into_iter().enumerate()
     {
-        // The rows whose lines are kept, as a bit mask where a kernel gave
-        // one (AVX-512) or can give one (AVX2, x_hi finite, at most 64 rows).
-        let bits = match kept {
-            Some(kept) => Some(u64::from(kept[c])),
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: AVX2 was detected; the tables are padded to a
-            // multiple of 4 and hold at most 64 entries.
-            None if xhi.is_finite() && p.len() <= 64 => Some(unsafe { avx2::prune_mask(p, q, xlo, xhi) }),
-            None => None,
-        };
-        match bits {
-            Some(mut bits) => {
-                lines.clear();
+        lines.clear();
+        match kept {
+            Kept::Mask(bits) => {
+                let mut bits = bits[c];
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
-                    lines.push(Line { p: p[k], q: q[k], tag: side(k, is_up) });
+                    lines.push(Line { p: p[view.at(k)], q: q[view.at(k)], tag: side(k, is_up) });
                     bits &= bits - 1;
                 }
             }
-            None => chain_lines_portable(&p[..m], &q[..m], xlo, xhi, lines, &|k| side(k, is_up)),
+            Kept::Prune => {
+                debug_assert!(view.stride == 1);
+                chain_lines_portable(&p[..m], &q[..m], xlo, xhi, lines, &|k| side(k, is_up))
+            }
         }
         if lines.is_empty() {
             lines.push(Line { p: b.u_box, q: 0.0, tag: EdgeTag::Clip });
