@@ -421,65 +421,70 @@ mod avx512 {
         // with their rows (-1: none).
         let (mut xhi, mut khi) = (inf, _mm512_set1_epi64(-1));
         let (mut xb, mut klo) = (ninf, _mm512_set1_epi64(-1));
-        let (mut up_rows, mut low_rows) = (_mm512_setzero_si512(), _mm512_setzero_si512());
         let mut not_plain: __mmask8 = 0;
         for k in 0..m {
             // Dead lanes read as 0 <= 0 <= 0: x only, no bound.
             let gather = |s: &[f64]| _mm512_mask_i64gather_pd::<8>(zero, live, offsets, s.as_ptr().add(base + k));
             let (a, b, cc, lo, hi) =
                 (gather(rows[0]), gather(rows[1]), gather(rows[2]), gather(rows[3]), gather(rows[4]));
-            let sum =
-                _mm512_add_pd(_mm512_add_pd(_mm512_mul_pd(a, zero), _mm512_mul_pd(b, zero)), _mm512_mul_pd(cc, zero));
-            let finite = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(sum, zero);
+            // Conservative tests, where a point that fails them goes to the
+            // row-by-row builder (which gives the same result): a sum of
+            // finite coefficients that overflows counts as not finite, and
+            // a NaN `beta` beside `alpha = 0` (not finite) as a line.
+            let finite =
+                _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(_mm512_mul_pd(_mm512_add_pd(_mm512_add_pd(a, b), cc), zero), zero);
             let nan_bound = _mm512_cmp_pd_mask::<_CMP_UNORD_Q>(lo, hi);
-            let x_only = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(a, zero)
-                | _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(a), _mm512_mul_pd(xrel, _mm512_abs_pd(b)));
+            let x_only = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(_mm512_abs_pd(a), _mm512_mul_pd(xrel, _mm512_abs_pd(b)));
             let d = _mm512_mask_blend_pd(x_only, a, b);
             let inv = _mm512_div_pd(one, d);
             let pos = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(d, zero);
             let ub = _mm512_mask_blend_pd(pos, lo, hi);
             let lb = _mm512_mask_blend_pd(pos, hi, lo);
-            let q = _mm512_add_pd(_mm512_mul_pd(neg(b), inv), zero);
             let up = _mm512_mul_pd(_mm512_sub_pd(ub, cc), inv);
             let lp = _mm512_mul_pd(_mm512_sub_pd(cc, lb), inv);
             let b_zero = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(b, zero);
             let constant = x_only & b_zero;
+            not_plain |= !finite | nan_bound;
             // Rows `lo <= gamma <= hi` (a joint that does not move makes
             // some): tested only where a lane has one.
-            let bad_constant = if constant == 0 {
-                0
-            } else {
+            if constant != 0 {
                 let slack = _mm512_mul_pd(erel, _mm512_add_pd(one, _mm512_abs_pd(cc)));
                 let violated = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(cc, _mm512_add_pd(hi, slack))
                     | _mm512_cmp_pd_mask::<_CMP_LT_OQ>(cc, _mm512_sub_pd(lo, slack));
-                constant & violated
-            };
-            let wrong = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(up, ninf) | _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(lp, ninf);
-            not_plain |= !finite | nan_bound | bad_constant | (!x_only & wrong);
+                not_plain |= constant & violated;
+            }
+            // The lines, where a lane has one (a row of a kind is mostly
+            // a line at every point or at none, so the branches are
+            // predicted); rows with none are not written, and not read.
             let line = !x_only;
-            let ku = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, up, inf);
-            let kl = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, lp, inf);
-            let at = k * L;
-            _mm512_storeu_pd(t.pu.as_mut_ptr().add(at), _mm512_mask_blend_pd(ku, nan, up));
-            _mm512_storeu_pd(t.pl.as_mut_ptr().add(at), _mm512_mask_blend_pd(kl, nan, lp));
-            _mm512_storeu_pd(t.qu.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, q));
-            _mm512_storeu_pd(t.ql.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, _mm512_add_pd(neg(q), zero)));
+            let (mut ku, mut kl) = (0, 0);
+            if line != 0 {
+                let wrong = _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(up, ninf) | _mm512_cmp_pd_mask::<_CMP_EQ_OQ>(lp, ninf);
+                not_plain |= line & wrong;
+                ku = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, up, inf);
+                kl = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, lp, inf);
+                let q = _mm512_add_pd(_mm512_mul_pd(neg(b), inv), zero);
+                let at = k * L;
+                _mm512_storeu_pd(t.pu.as_mut_ptr().add(at), _mm512_mask_blend_pd(ku, nan, up));
+                _mm512_storeu_pd(t.pl.as_mut_ptr().add(at), _mm512_mask_blend_pd(kl, nan, lp));
+                _mm512_storeu_pd(t.qu.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, q));
+                _mm512_storeu_pd(t.ql.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, _mm512_add_pd(neg(q), zero)));
+            }
             *t.lines.get_unchecked_mut(k) = ku | kl;
-            let bit = _mm512_set1_epi64(1i64 << k);
-            up_rows = _mm512_mask_or_epi64(up_rows, ku, up_rows, bit);
-            low_rows = _mm512_mask_or_epi64(low_rows, kl, low_rows, bit);
             // Bounds on x. Starting from +inf / -inf, a strict comparison
             // admits only bounds below +inf / above -inf, never NaN (0 * inf
             // from a huge reciprocal), and keeps the first row at the extreme.
             let x_bound = x_only & !b_zero;
-            let row = _mm512_set1_epi64(k as i64);
-            let lt = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(x_bound, up, xhi);
-            xhi = _mm512_mask_mov_pd(xhi, lt, up);
-            khi = _mm512_mask_mov_epi64(khi, lt, row);
-            let nl = neg(lp);
-            let gt = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(x_bound, nl, xb);
-            xb = _mm512_mask_mov_pd(xb, gt, nl);
-            klo = _mm512_mask_mov_epi64(klo, gt, row);
+            if x_bound != 0 {
+                let row = _mm512_set1_epi64(k as i64);
+                let lt = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(x_bound, up, xhi);
+                xhi = _mm512_mask_mov_pd(xhi, lt, up);
+                khi = _mm512_mask_mov_epi64(khi, lt, row);
+                let nl = neg(lp);
+                let gt = _mm512_mask_cmp_pd_mask::<_CMP_GT_OQ>(x_bound, nl, xb);
+                xb = _mm512_mask_mov_pd(xb, gt, nl);
+                klo = _mm512_mask_mov_epi64(klo, gt, row);
+            }
         }
         // `Fold::plain`, lane by lane.
         let plain = live
@@ -490,6 +495,7 @@ mod avx512 {
         // [max(x_lo, 0), x_hi].
         let prune = plain & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(xhi, inf);
         let mut slow = !plain & live;
+        let (mut up, mut low) = ([0u64; L], [0u64; L]);
         if prune != 0 {
             let x0 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(xb, zero), zero, xb);
             let x1 = xhi;
@@ -549,8 +555,8 @@ mod avx512 {
                 keep_u = _mm512_mask_or_epi64(keep_u, bu, keep_u, bit);
                 keep_l = _mm512_mask_or_epi64(keep_l, bl, keep_l, bit);
             }
-            up_rows = _mm512_mask_mov_epi64(up_rows, prune, keep_u);
-            low_rows = _mm512_mask_mov_epi64(low_rows, prune, keep_l);
+            _mm512_storeu_epi64(up.as_mut_ptr() as *mut i64, keep_u);
+            _mm512_storeu_epi64(low.as_mut_ptr() as *mut i64, keep_l);
             // A side with lines but no first minimum: all at +inf at both ends.
             slow |= (any_u & _mm512_cmpeq_epi64_mask(u0.row, none)) | (any_l & _mm512_cmpeq_epi64_mask(l0.row, none));
         }
@@ -559,9 +565,18 @@ mod avx512 {
         _mm512_storeu_epi64(vkhi.as_mut_ptr(), khi);
         _mm512_storeu_pd(vb.as_mut_ptr(), xb);
         _mm512_storeu_epi64(vklo.as_mut_ptr(), klo);
-        let (mut up, mut low) = ([0u64; L], [0u64; L]);
-        _mm512_storeu_epi64(up.as_mut_ptr() as *mut i64, up_rows);
-        _mm512_storeu_epi64(low.as_mut_ptr() as *mut i64, low_rows);
+        // Where x_hi is infinite every line is kept (no prune).
+        let mut all = plain & !prune;
+        while all != 0 {
+            let l = all.trailing_zeros() as usize;
+            all &= all - 1;
+            for k in 0..m {
+                if *t.lines.get_unchecked(k) & (1 << l) != 0 {
+                    up[l] |= u64::from(!t.pu.get_unchecked(k * L + l).is_nan()) << k;
+                    low[l] |= u64::from(!t.pl.get_unchecked(k * L + l).is_nan()) << k;
+                }
+            }
+        }
         let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
         let fold = std::array::from_fn(|l| Fold { xhi: vhi[l], khi: row(vkhi[l]), xb: vb[l], klo: row(vklo[l]) });
         Block { fold, up, low, slow }
