@@ -100,12 +100,42 @@ pub enum PolygonError {
     },
 }
 
+/// The row side a [`Line`] comes from, in one word: `2 row` for the upper
+/// side, `2 row + 1` for the lower, `u64::MAX` for the drawing box
+/// ([`EdgeTag::Clip`]). Its integer order is the order of the envelope's
+/// tie-break (lower row first, upper side first, the box last), and it
+/// keeps a line at three words: the envelope code sorts and copies lines,
+/// and only the polygon's edges need an [`EdgeTag`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(super) struct LineTag(u64);
+
+impl LineTag {
+    /// The drawing box's line.
+    pub(super) const CLIP: LineTag = LineTag(u64::MAX);
+
+    /// Row `row`'s upper side (`upper`) or lower side.
+    #[inline]
+    pub(super) fn row(row: usize, upper: bool) -> LineTag {
+        LineTag(((row as u64) << 1) | u64::from(!upper))
+    }
+
+    /// The edge this line makes.
+    #[inline]
+    fn edge(self) -> EdgeTag {
+        if self == LineTag::CLIP {
+            EdgeTag::Clip
+        } else {
+            EdgeTag::Row { row: (self.0 >> 1) as usize, side: if self.0 & 1 == 0 { Side::Upper } else { Side::Lower } }
+        }
+    }
+}
+
 /// A line `u = p + q x` bounding u.
 #[derive(Clone, Copy, Debug)]
 pub(super) struct Line {
     pub(super) p: f64,
     pub(super) q: f64,
-    pub(super) tag: EdgeTag,
+    pub(super) tag: LineTag,
 }
 
 impl Line {
@@ -121,58 +151,65 @@ fn cross(a: &Line, b: &Line) -> f64 {
     (b.p - a.p) / (a.q - b.q)
 }
 
-/// Lower envelope (pointwise minimum) of `lines` over all x, into `hull`
-/// (slopes strictly decreasing) and `brk` (`brk[k]` = where `hull[k]` hands
-/// over to `hull[k+1]`). Sorts `lines`.
-fn lower_envelope(lines: &mut [Line], hull: &mut Vec<Line>, brk: &mut Vec<f64>) {
-    hull.clear();
+/// The order of the envelope's stack pass: slope descending; among equal
+/// slopes the lowest line first; ties on both keep the lower row index. A
+/// chain holds one line per row side, so no two lines compare equal and every
+/// sort gives the same order.
+#[inline]
+fn envelope_order(a: &Line, b: &Line) -> std::cmp::Ordering {
+    b.q.total_cmp(&a.q).then(a.p.total_cmp(&b.p)).then(a.tag.cmp(&b.tag))
+}
+
+/// Lower envelope (pointwise minimum) of `lines` over all x, in place:
+/// `lines` becomes the envelope (slopes strictly decreasing) and `brk`
+/// its breakpoints (`brk[k]` = where `lines[k]` hands over to
+/// `lines[k+1]`). In place because after pruning most chains hold one or
+/// two lines: the common envelope is the input itself, with no copy.
+#[inline(always)]
+fn lower_envelope(lines: &mut Vec<Line>, brk: &mut Vec<f64>) {
     brk.clear();
-    if let [l] = lines {
+    let n = lines.len();
+    if n <= 1 {
         // The common case after pruning: one line is the envelope.
-        hull.push(*l);
         return;
     }
-    // Slope descending; among equal slopes the lowest line first. Ties on
-    // both keep the lower row index (stable order for duplicate lines).
-    if lines.len() > 1 {
-        lines.sort_unstable_by(|a, b| {
-            b.q.total_cmp(&a.q).then(a.p.total_cmp(&b.p)).then_with(|| tag_key(&a.tag).cmp(&tag_key(&b.tag)))
-        });
-    }
-    for l in lines.iter() {
-        if let Some(last) = hull.last() {
-            if (last.q - l.q).abs() <= SLOPE_REL * (last.q.abs() + l.q.abs()) {
-                if l.p >= last.p {
-                    continue; // parallel and not lower: never on the envelope
-                }
-                hull.pop();
-                brk.pop();
-            }
+    if n == 2 {
+        if envelope_order(&lines[1], &lines[0]).is_lt() {
+            lines.swap(0, 1);
         }
-        while hull.len() >= 2 {
-            let n = hull.len();
-            let x_prev = brk[n - 2];
-            let x_new = cross(&hull[n - 2], l);
+    } else {
+        lines.sort_unstable_by(envelope_order);
+    }
+    // Stack pass: the envelope so far is `lines[..h]`, `h <= k`, so
+    // writing `lines[h]` never overwrites a line still to be read.
+    let mut h = 1;
+    for k in 1..n {
+        let l = lines[k];
+        let last = lines[h - 1];
+        if (last.q - l.q).abs() <= SLOPE_REL * (last.q.abs() + l.q.abs()) {
+            if l.p >= last.p {
+                continue; // parallel and not lower: never on the envelope
+            }
+            h -= 1;
+            brk.pop();
+        }
+        while h >= 2 {
+            let x_prev = brk[h - 2];
+            let x_new = cross(&lines[h - 2], &l);
             if x_new <= x_prev {
-                hull.pop();
+                h -= 1;
                 brk.pop();
             } else {
                 break;
             }
         }
-        if let Some(last) = hull.last() {
-            brk.push(cross(last, l));
+        if h >= 1 {
+            brk.push(cross(&lines[h - 1], &l));
         }
-        hull.push(*l);
+        lines[h] = l;
+        h += 1;
     }
-}
-
-fn tag_key(t: &EdgeTag) -> (usize, u8) {
-    match *t {
-        EdgeTag::Row { row, side } => (row, if side == Side::Upper { 0 } else { 1 }),
-        EdgeTag::XMin => (usize::MAX, 0),
-        EdgeTag::Clip => (usize::MAX, 1),
-    }
+    lines.truncate(h);
 }
 
 /// Drop the lines that cannot be on the lower envelope over `[x0, x1]`: a
@@ -209,19 +246,24 @@ pub(super) fn prune_lines(lines: &mut Vec<Line>, vals: &mut Vec<[f64; 2]>, x0: f
     lines.truncate(w);
 }
 
-/// Keep only the part of an envelope over `[x0, x1]`.
+/// Keep only the part of an envelope over `[x0, x1]`: the lines from the
+/// first whose segment ends after x0 to the last whose segment starts before
+/// x1 (shifted down by hand: the chains are short, and a `drain` calls
+/// `memmove`).
+#[inline(always)]
 fn clip_envelope(hull: &mut Vec<Line>, brk: &mut Vec<f64>, x0: f64, x1: f64) {
     if brk.is_empty() {
         return;
     }
-    // Drop lines whose segment ends at or before x0.
     let first = brk.iter().take_while(|&&b| b <= x0).count();
+    let keep = brk[first..].iter().take_while(|&&b| b < x1).count();
     if first > 0 {
-        hull.drain(..first);
-        brk.drain(..first);
+        for k in 0..keep {
+            hull[k] = hull[first + k];
+            brk[k] = brk[first + k];
+        }
+        hull[keep] = hull[first + keep];
     }
-    // Drop lines whose segment starts at or after x1.
-    let keep = brk.iter().take_while(|&&b| b < x1).count();
     hull.truncate(keep + 1);
     brk.truncate(keep);
 }
@@ -269,11 +311,14 @@ impl Prepared {
 /// that the hot loop does not allocate.
 #[derive(Clone, Debug)]
 pub struct PolygonBuilder {
+    /// The lines bounding u from above, then (`envelopes`) their lower
+    /// envelope over `[x_lo, x_hi]`: the concave chain `min U`.
     pub(super) up: Vec<Line>,
+    /// The same for the lower bounds, stored negated: `-max L = min(-L)`.
     pub(super) low: Vec<Line>,
-    hull_u: Vec<Line>,
+    /// Breakpoints of the chains: `brk_u[k]` is where `up[k]` hands over to
+    /// `up[k+1]`.
     brk_u: Vec<f64>,
-    hull_l: Vec<Line>,
     brk_l: Vec<f64>,
     ts: Vec<f64>,
     gs: Vec<f64>,
@@ -308,9 +353,7 @@ impl PolygonBuilder {
         Self {
             up: Vec::new(),
             low: Vec::new(),
-            hull_u: Vec::new(),
             brk_u: Vec::new(),
-            hull_l: Vec::new(),
             brk_l: Vec::new(),
             ts: Vec::new(),
             gs: Vec::new(),
@@ -408,7 +451,7 @@ impl PolygonBuilder {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![ub_tag] }));
             }
             if pu < f64::INFINITY {
-                self.up.push(Line { p: pu, q, tag: ub_tag });
+                self.up.push(Line { p: pu, q, tag: LineTag::row(k, a > 0.0) });
             }
             // Stored negated: max L = -min(-L).
             let pl = (c - lb) * inv;
@@ -416,14 +459,14 @@ impl PolygonBuilder {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
             }
             if pl < f64::INFINITY {
-                self.low.push(Line { p: pl, q: -q + 0.0, tag: lb_tag });
+                self.low.push(Line { p: pl, q: -q + 0.0, tag: LineTag::row(k, !(a > 0.0)) });
             }
         }
         if self.up.is_empty() {
-            self.up.push(Line { p: self.u_box, q: 0.0, tag: EdgeTag::Clip });
+            self.up.push(Line { p: self.u_box, q: 0.0, tag: LineTag::CLIP });
         }
         if self.low.is_empty() {
-            self.low.push(Line { p: self.u_box, q: 0.0, tag: EdgeTag::Clip });
+            self.low.push(Line { p: self.u_box, q: 0.0, tag: LineTag::CLIP });
         }
         if xhi.is_finite() {
             prune_lines(&mut self.up, &mut self.vals, xlo, xhi);
@@ -437,8 +480,8 @@ impl PolygonBuilder {
     /// bounds x.
     pub(super) fn envelopes(&mut self, pr: Prepared) -> Prepared {
         let Prepared { xlo, xlo_tag, mut xhi, xhi_tag } = pr;
-        lower_envelope(&mut self.up, &mut self.hull_u, &mut self.brk_u);
-        lower_envelope(&mut self.low, &mut self.hull_l, &mut self.brk_l);
+        lower_envelope(&mut self.up, &mut self.brk_u);
+        lower_envelope(&mut self.low, &mut self.brk_l);
         if !xhi.is_finite() {
             // No row bounds x from above: every vertex lies below the highest
             // breakpoint or the crossing of the two last lines; close the
@@ -447,7 +490,7 @@ impl PolygonBuilder {
             for &b in self.brk_u.iter().chain(self.brk_l.iter()) {
                 top = top.max(b);
             }
-            let (lu, ll) = (self.hull_u[self.hull_u.len() - 1], self.hull_l[self.hull_l.len() - 1]);
+            let (lu, ll) = (self.up[self.up.len() - 1], self.low[self.low.len() - 1]);
             let lln = Line { p: -ll.p, q: -ll.q, tag: ll.tag };
             if (lu.q - lln.q).abs() > SLOPE_REL * (lu.q.abs() + lln.q.abs()) {
                 let xc = cross(&lu, &lln);
@@ -457,28 +500,28 @@ impl PolygonBuilder {
             }
             xhi = if top > self.x_box { 2.0 * top + 1.0 } else { top };
         }
-        clip_envelope(&mut self.hull_u, &mut self.brk_u, xlo, xhi);
-        clip_envelope(&mut self.hull_l, &mut self.brk_l, xlo, xhi);
+        clip_envelope(&mut self.up, &mut self.brk_u, xlo, xhi);
+        clip_envelope(&mut self.low, &mut self.brk_l, xlo, xhi);
         Prepared { xlo, xlo_tag, xhi, xhi_tag }
     }
 
     #[inline]
     fn u_up(&self, x: f64, right: bool) -> (f64, usize) {
         let k = seg(&self.brk_u, x, right);
-        (self.hull_u[k].at(x), k)
+        (self.up[k].at(x), k)
     }
 
     #[inline]
     fn u_low(&self, x: f64, right: bool) -> (f64, usize) {
         let k = seg(&self.brk_l, x, right);
-        (-self.hull_l[k].at(x), k)
+        (-self.low[k].at(x), k)
     }
 
     /// `range` where each envelope is one line over `[x_lo, x_hi]` (the
     /// common case): the same steps and operations on the two breakpoints
     /// `x_lo`, `x_hi`, without the merge.
     fn range_two_lines(&self, pr: &Prepared) -> Result<Range, PolygonError> {
-        let (a, b) = (self.hull_u[0], self.hull_l[0]);
+        let (a, b) = (self.up[0], self.low[0]);
         let g = |x: f64| a.at(x) - -b.at(x);
         let ts = [pr.xlo, pr.xhi];
         let len = if pr.xhi > pr.xlo { 2 } else { 1 };
@@ -519,10 +562,12 @@ impl PolygonBuilder {
             return self.range_two_lines(pr);
         }
         // Merged breakpoints t_0 = xlo < ... < t_K = xhi.
-        self.ts.clear();
-        self.ts.push(pr.xlo);
+        let (bu, bl) = (&self.brk_u[..], &self.brk_l[..]);
+        let ts = &mut self.ts;
+        ts.clear();
+        ts.push(pr.xlo);
+        let mut last = pr.xlo;
         let (mut i, mut j) = (0, 0);
-        let (bu, bl) = (&self.brk_u, &self.brk_l);
         while i < bu.len() || j < bl.len() {
             let t = if j >= bl.len() || (i < bu.len() && bu[i] <= bl[j]) {
                 i += 1;
@@ -531,36 +576,37 @@ impl PolygonBuilder {
                 j += 1;
                 bl[j - 1]
             };
-            if t > *self.ts.last().unwrap_or(&f64::NEG_INFINITY) && t < pr.xhi {
-                self.ts.push(t);
+            if t > last && t < pr.xhi {
+                ts.push(t);
+                last = t;
             }
         }
         if pr.xhi > pr.xlo {
-            self.ts.push(pr.xhi);
+            ts.push(pr.xhi);
         }
         // g = min U - max L at every breakpoint, the segments active right of
-        // it followed along (the breakpoints ascend).
-        self.gs.clear();
+        // it followed along (the breakpoints ascend), and the argmax of the
+        // concave g over them.
+        let (hu, hl) = (&self.up[..], &self.low[..]);
+        let gs = &mut self.gs;
+        gs.clear();
         let (mut iu, mut il) = (0, 0);
-        for &t in &self.ts {
-            while iu < self.brk_u.len() && self.brk_u[iu] <= t {
+        let (mut best, mut gbest) = (0, f64::NEG_INFINITY);
+        for (k, &t) in ts.iter().enumerate() {
+            while iu < bu.len() && bu[iu] <= t {
                 iu += 1;
             }
-            while il < self.brk_l.len() && self.brk_l[il] <= t {
+            while il < bl.len() && bl[il] <= t {
                 il += 1;
             }
-            self.gs.push(self.hull_u[iu].at(t) - -self.hull_l[il].at(t));
-        }
-        let gs = &self.gs;
-        // Argmax of the concave g over the breakpoints.
-        let mut best = 0;
-        let mut gbest = f64::NEG_INFINITY;
-        for (k, &gt) in gs.iter().enumerate() {
+            let gt = hu[iu].at(t) - -hl[il].at(t);
             if gt > gbest {
                 gbest = gt;
                 best = k;
             }
+            gs.push(gt);
         }
+        let gs = &self.gs;
         let xs = self.ts[best];
         let scale = 1.0 + self.u_up(xs, true).0.abs() + self.u_low(xs, true).0.abs();
         if gbest < -EMPTY_REL * scale || gbest.is_nan() {
@@ -576,8 +622,8 @@ impl PolygonBuilder {
                 let (t0, t1) = (self.ts[k], self.ts[k + 1]);
                 if gs[k + 1] >= 0.0 {
                     let mid = 0.5 * (t0 + t1);
-                    let a = self.hull_u[seg(&self.brk_u, mid, true)];
-                    let b = self.hull_l[seg(&self.brk_l, mid, true)];
+                    let a = self.up[seg(&self.brk_u, mid, true)];
+                    let b = self.low[seg(&self.brk_l, mid, true)];
                     let bl = Line { p: -b.p, q: -b.q, tag: b.tag };
                     let x = if a.q != bl.q { cross(&a, &bl) } else { t1 };
                     xa = if x.is_finite() { x.clamp(t0, t1) } else { t1 };
@@ -592,8 +638,8 @@ impl PolygonBuilder {
                 let (t0, t1) = (self.ts[k], self.ts[k + 1]);
                 if gs[k] >= 0.0 {
                     let mid = 0.5 * (t0 + t1);
-                    let a = self.hull_u[seg(&self.brk_u, mid, true)];
-                    let b = self.hull_l[seg(&self.brk_l, mid, true)];
+                    let a = self.up[seg(&self.brk_u, mid, true)];
+                    let b = self.low[seg(&self.brk_l, mid, true)];
                     let bl = Line { p: -b.p, q: -b.q, tag: b.tag };
                     let x = if a.q != bl.q { cross(&a, &bl) } else { t0 };
                     xb = if x.is_finite() { x.clamp(t0, t1) } else { t0 };
@@ -612,8 +658,8 @@ impl PolygonBuilder {
             }
         };
         for right in [false, true] {
-            add(self.hull_u[self.u_up(x, right).1].tag);
-            add(self.hull_l[self.u_low(x, right).1].tag);
+            add(self.up[self.u_up(x, right).1].tag.edge());
+            add(self.low[self.u_low(x, right).1].tag.edge());
         }
         if x <= pr.xlo {
             add(pr.xlo_tag);
@@ -659,9 +705,9 @@ impl PolygonBuilder {
         let (uu, ku) = self.u_up(xa, true);
         if xa <= pr.xlo && uu > ul {
             put([ul, xa], pr.xlo_tag);
-            put([uu, xa], self.hull_u[ku].tag);
+            put([uu, xa], self.up[ku].tag.edge());
         } else {
-            put([0.5 * (ul + uu), xa], self.hull_u[ku].tag);
+            put([0.5 * (ul + uu), xa], self.up[ku].tag.edge());
         }
         // Right chain, upwards.
         for k in ku..self.brk_u.len() {
@@ -670,7 +716,7 @@ impl PolygonBuilder {
                 break;
             }
             if b > xa {
-                put([self.hull_u[k + 1].at(b), b], self.hull_u[k + 1].tag);
+                put([self.up[k + 1].at(b), b], self.up[k + 1].tag.edge());
             }
         }
         // Top.
@@ -678,9 +724,9 @@ impl PolygonBuilder {
         let (uu, _) = self.u_up(xb, false);
         if xb >= pr.xhi && uu > ul {
             put([uu, xb], pr.xhi_tag);
-            put([ul, xb], self.hull_l[kl].tag);
+            put([ul, xb], self.low[kl].tag.edge());
         } else {
-            put([0.5 * (ul + uu), xb], self.hull_l[kl].tag);
+            put([0.5 * (ul + uu), xb], self.low[kl].tag.edge());
         }
         // Left chain, downwards.
         for k in (0..kl).rev() {
@@ -689,7 +735,7 @@ impl PolygonBuilder {
                 break;
             }
             if b < xb {
-                put([-self.hull_l[k].at(b), b], self.hull_l[k].tag);
+                put([-self.low[k].at(b), b], self.low[k].tag.edge());
             }
         }
         // The last vertices may equal the first (the cycle closes there).
@@ -697,7 +743,7 @@ impl PolygonBuilder {
             v.pop();
             e.pop();
         }
-        out.unbounded = out.edges.contains(&EdgeTag::Clip);
+        out.unbounded = out.edges.iter().any(|e| matches!(e, EdgeTag::Clip));
         pr.mvc(xb)
     }
 

@@ -36,7 +36,7 @@
 //! the points are independent, so the split changes nothing in the result.
 
 use super::constraints::{ConstraintSet, Side};
-use super::polygon::{EdgeTag, Line, Polygon, PolygonBuilder, PolygonError};
+use super::polygon::{EdgeTag, Line, LineTag, Polygon, PolygonBuilder, PolygonError};
 
 /// Lanes of the vector passes (four f64 fill an AVX2 register).
 const W: usize = 4;
@@ -87,7 +87,7 @@ impl Fold {
 /// The lines of one chain that can bound the polygon over `[x0, x1]`
 /// (`prune`), row by row: into `out` in row order, the drawing box's line
 /// where there are none. Lines are the rows with `p` not NaN.
-fn chain_lines_portable(p: &[f64], q: &[f64], x0: f64, x1: f64, out: &mut Vec<Line>, tag: &dyn Fn(usize) -> EdgeTag) {
+fn chain_lines_portable(p: &[f64], q: &[f64], x0: f64, x1: f64, out: &mut Vec<Line>, tag: &dyn Fn(usize) -> LineTag) {
     out.clear();
     for k in (0..p.len()).filter(|&k| !p[k].is_nan()) {
         out.push(Line { p: p[k], q: q[k], tag: tag(k) });
@@ -724,10 +724,7 @@ fn point(
     } else {
         EdgeTag::Row { row: khi, side: if beta[khi] > 0.0 { Side::Upper } else { Side::Lower } }
     };
-    let side = |k: usize, up: bool| {
-        let upper = (alpha[k] > 0.0) == up;
-        EdgeTag::Row { row: k, side: if upper { Side::Upper } else { Side::Lower } }
-    };
+    let side = |k: usize, up: bool| LineTag::row(k, (alpha[k] > 0.0) == up);
     let mut up = std::mem::take(&mut b.up);
     let mut low = std::mem::take(&mut b.low);
     for (c, (p, q, lines, is_up)) in
@@ -755,7 +752,7 @@ fn point(
             None => chain_lines_portable(&p[..m], &q[..m], xlo, xhi, lines, &|k| side(k, is_up)),
         }
         if lines.is_empty() {
-            lines.push(Line { p: b.u_box, q: 0.0, tag: EdgeTag::Clip });
+            lines.push(Line { p: b.u_box, q: 0.0, tag: LineTag::CLIP });
         }
     }
     b.up = up;
