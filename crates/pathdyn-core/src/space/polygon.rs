@@ -561,12 +561,18 @@ impl PolygonBuilder {
         if self.brk_u.is_empty() && self.brk_l.is_empty() {
             return self.range_two_lines(pr);
         }
-        // Merged breakpoints t_0 = xlo < ... < t_K = xhi.
+        // Merged breakpoints t_0 = xlo < ... < t_K = xhi, at most both
+        // chains' and the two ends: written into scratch that only ever
+        // grows, by index (no push per breakpoint).
         let (bu, bl) = (&self.brk_u[..], &self.brk_l[..]);
-        let ts = &mut self.ts;
-        ts.clear();
-        ts.push(pr.xlo);
-        let mut last = pr.xlo;
+        let cap = 2 + bu.len() + bl.len();
+        if self.ts.len() < cap {
+            self.ts.resize(cap, 0.0);
+            self.gs.resize(cap, 0.0);
+        }
+        let (ts, gs) = (&mut self.ts[..cap], &mut self.gs[..cap]);
+        ts[0] = pr.xlo;
+        let mut n = 1;
         let (mut i, mut j) = (0, 0);
         while i < bu.len() || j < bl.len() {
             let t = if j >= bl.len() || (i < bu.len() && bu[i] <= bl[j]) {
@@ -576,38 +582,37 @@ impl PolygonBuilder {
                 j += 1;
                 bl[j - 1]
             };
-            if t > last && t < pr.xhi {
-                ts.push(t);
-                last = t;
+            if t > ts[n - 1] && t < pr.xhi {
+                ts[n] = t;
+                n += 1;
             }
         }
         if pr.xhi > pr.xlo {
-            ts.push(pr.xhi);
+            ts[n] = pr.xhi;
+            n += 1;
         }
+        let (ts, gs) = (&ts[..n], &mut gs[..n]);
         // g = min U - max L at every breakpoint, the segments active right of
         // it followed along (the breakpoints ascend), and the argmax of the
         // concave g over them.
         let (hu, hl) = (&self.up[..], &self.low[..]);
-        let gs = &mut self.gs;
-        gs.clear();
         let (mut iu, mut il) = (0, 0);
         let (mut best, mut gbest) = (0, f64::NEG_INFINITY);
-        for (k, &t) in ts.iter().enumerate() {
+        for (k, (&t, g)) in ts.iter().zip(gs.iter_mut()).enumerate() {
             while iu < bu.len() && bu[iu] <= t {
                 iu += 1;
             }
             while il < bl.len() && bl[il] <= t {
                 il += 1;
             }
-            let gt = hu[iu].at(t) - -hl[il].at(t);
-            if gt > gbest {
-                gbest = gt;
+            *g = hu[iu].at(t) - -hl[il].at(t);
+            if *g > gbest {
+                gbest = *g;
                 best = k;
             }
-            gs.push(gt);
         }
-        let gs = &self.gs;
-        let xs = self.ts[best];
+        let (ts, gs) = (&self.ts[..n], &self.gs[..n]);
+        let xs = ts[best];
         let scale = 1.0 + self.u_up(xs, true).0.abs() + self.u_low(xs, true).0.abs();
         if gbest < -EMPTY_REL * scale || gbest.is_nan() {
             return Err(PolygonError::Empty(self.clash_at(pr, xs)));
@@ -616,14 +621,14 @@ impl PolygonBuilder {
             return Ok(Range { xa: xs, xb: xs });
         }
         // Lower end: first breakpoint interval where g turns non-negative.
-        let mut xa = self.ts[0];
+        let mut xa = ts[0];
         if gs[0] < 0.0 {
             for k in 0..best {
-                let (t0, t1) = (self.ts[k], self.ts[k + 1]);
+                let (t0, t1) = (ts[k], ts[k + 1]);
                 if gs[k + 1] >= 0.0 {
                     let mid = 0.5 * (t0 + t1);
-                    let a = self.up[seg(&self.brk_u, mid, true)];
-                    let b = self.low[seg(&self.brk_l, mid, true)];
+                    let a = self.up[seg(bu, mid, true)];
+                    let b = self.low[seg(bl, mid, true)];
                     let bl = Line { p: -b.p, q: -b.q, tag: b.tag };
                     let x = if a.q != bl.q { cross(&a, &bl) } else { t1 };
                     xa = if x.is_finite() { x.clamp(t0, t1) } else { t1 };
@@ -631,15 +636,15 @@ impl PolygonBuilder {
                 }
             }
         }
-        let last = self.ts.len() - 1;
-        let mut xb = self.ts[last];
+        let last = n - 1;
+        let mut xb = ts[last];
         if gs[last] < 0.0 {
             for k in (best..last).rev() {
-                let (t0, t1) = (self.ts[k], self.ts[k + 1]);
+                let (t0, t1) = (ts[k], ts[k + 1]);
                 if gs[k] >= 0.0 {
                     let mid = 0.5 * (t0 + t1);
-                    let a = self.up[seg(&self.brk_u, mid, true)];
-                    let b = self.low[seg(&self.brk_l, mid, true)];
+                    let a = self.up[seg(bu, mid, true)];
+                    let b = self.low[seg(bl, mid, true)];
                     let bl = Line { p: -b.p, q: -b.q, tag: b.tag };
                     let x = if a.q != bl.q { cross(&a, &bl) } else { t0 };
                     xb = if x.is_finite() { x.clamp(t0, t1) } else { t0 };
@@ -686,18 +691,26 @@ impl PolygonBuilder {
     /// into `out` (cleared by the caller); returns the MVC as `build` does.
     pub(super) fn assemble(&self, pr: &Prepared, r: Range, out: &mut Polygon) -> f64 {
         let Range { xa, xb } = r;
-        let (v, e) = (&mut out.vertices, &mut out.edges);
+        // At most two vertices at each end and one per breakpoint: written
+        // into reserved space, the length set once (a push per vertex
+        // stores and reloads the length and tests the capacity each time).
+        let cap = 4 + self.brk_u.len() + self.brk_l.len();
+        out.vertices.clear();
+        out.edges.clear();
+        out.vertices.reserve(cap);
+        out.edges.reserve(cap);
+        let (vs, es) = (&mut out.vertices.spare_capacity_mut()[..cap], &mut out.edges.spare_capacity_mut()[..cap]);
+        let (mut n, mut last) = (0, [f64::NAN; 2]);
         // Each vertex with its outgoing edge, counter-clockwise; of a run of
         // equal vertices the first is kept with the last one's edge.
-        let mut put = |p: [f64; 2], t: EdgeTag| match v.last() {
-            Some(&last) if same(last, p) => {
-                if let Some(l) = e.last_mut() {
-                    *l = t;
-                }
-            }
-            _ => {
-                v.push(p);
-                e.push(t);
+        let mut put = |p: [f64; 2], t: EdgeTag| {
+            if n > 0 && same(last, p) {
+                es[n - 1].write(t);
+            } else {
+                vs[n].write(p);
+                es[n].write(t);
+                last = p;
+                n += 1;
             }
         };
         // Bottom.
@@ -738,12 +751,19 @@ impl PolygonBuilder {
                 put([-self.low[k].at(b), b], self.low[k].tag.edge());
             }
         }
+        // SAFETY: both were empty, and `put` wrote their entries 0..n (in
+        // order, each before `n` passed it) within the reserved capacity.
+        unsafe {
+            out.vertices.set_len(n);
+            out.edges.set_len(n);
+        }
+        let (v, e) = (&mut out.vertices, &mut out.edges);
         // The last vertices may equal the first (the cycle closes there).
         while v.len() > 1 && same(v[v.len() - 1], v[0]) {
             v.pop();
             e.pop();
         }
-        out.unbounded = out.edges.iter().any(|e| matches!(e, EdgeTag::Clip));
+        out.unbounded = e.iter().any(|e| matches!(e, EdgeTag::Clip));
         pr.mvc(xb)
     }
 
