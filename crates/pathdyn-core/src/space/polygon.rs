@@ -478,6 +478,7 @@ impl PolygonBuilder {
     /// From the pruned lines in `up` / `low` and the folded x range: both
     /// envelopes over `[x_lo, x_hi]`, and the drawing box's top where no row
     /// bounds x.
+    #[inline(always)]
     pub(super) fn envelopes(&mut self, pr: Prepared) -> Prepared {
         let Prepared { xlo, xlo_tag, mut xhi, xhi_tag } = pr;
         lower_envelope(&mut self.up, &mut self.brk_u);
@@ -557,6 +558,7 @@ impl PolygonBuilder {
     }
 
     /// The x-interval where `min U >= max L` (concave difference).
+    #[inline(always)]
     pub(super) fn range(&mut self, pr: &Prepared) -> Result<Range, PolygonError> {
         if self.brk_u.is_empty() && self.brk_l.is_empty() {
             return self.range_two_lines(pr);
@@ -593,11 +595,14 @@ impl PolygonBuilder {
         }
         let (ts, gs) = (&ts[..n], &mut gs[..n]);
         // g = min U - max L at every breakpoint, the segments active right of
-        // it followed along (the breakpoints ascend), and the argmax of the
-        // concave g over them.
+        // it followed along, and the argmax of the concave g over them. The
+        // t strictly ascend and every breakpoint before `iu` is at or left
+        // of an earlier t, so of this one: `iu` is `seg(bu, t, true)` however
+        // the chain's breakpoints lie (rounding may unsort them), and the
+        // bounds kept at the argmax are those `u_up` / `u_low` give there.
         let (hu, hl) = (&self.up[..], &self.low[..]);
         let (mut iu, mut il) = (0, 0);
-        let (mut best, mut gbest) = (0, f64::NEG_INFINITY);
+        let (mut best, mut gbest, mut at_best) = (0, f64::NEG_INFINITY, (0.0, 0.0));
         for (k, (&t, g)) in ts.iter().zip(gs.iter_mut()).enumerate() {
             while iu < bu.len() && bu[iu] <= t {
                 iu += 1;
@@ -605,15 +610,20 @@ impl PolygonBuilder {
             while il < bl.len() && bl[il] <= t {
                 il += 1;
             }
-            *g = hu[iu].at(t) - -hl[il].at(t);
-            if *g > gbest {
+            let (uu, ul) = (hu[iu].at(t), -hl[il].at(t));
+            *g = uu - ul;
+            let better = *g > gbest;
+            if better || k == 0 {
+                at_best = (uu, ul);
+            }
+            if better {
                 gbest = *g;
                 best = k;
             }
         }
         let (ts, gs) = (&self.ts[..n], &self.gs[..n]);
         let xs = ts[best];
-        let scale = 1.0 + self.u_up(xs, true).0.abs() + self.u_low(xs, true).0.abs();
+        let scale = 1.0 + at_best.0.abs() + at_best.1.abs();
         if gbest < -EMPTY_REL * scale || gbest.is_nan() {
             return Err(PolygonError::Empty(self.clash_at(pr, xs)));
         }
@@ -689,6 +699,7 @@ impl PolygonBuilder {
 
     /// The polygon's vertices and edges from the envelopes and its x range
     /// into `out` (cleared by the caller); returns the MVC as `build` does.
+    #[inline(always)]
     pub(super) fn assemble(&self, pr: &Prepared, r: Range, out: &mut Polygon) -> f64 {
         let Range { xa, xb } = r;
         // At most two vertices at each end and one per breakpoint: written
@@ -700,10 +711,11 @@ impl PolygonBuilder {
         out.vertices.reserve(cap);
         out.edges.reserve(cap);
         let (vs, es) = (&mut out.vertices.spare_capacity_mut()[..cap], &mut out.edges.spare_capacity_mut()[..cap]);
-        let (mut n, mut last) = (0, [f64::NAN; 2]);
+        let (mut n, mut last, mut clip) = (0, [f64::NAN; 2], false);
         // Each vertex with its outgoing edge, counter-clockwise; of a run of
         // equal vertices the first is kept with the last one's edge.
         let mut put = |p: [f64; 2], t: EdgeTag| {
+            clip |= matches!(t, EdgeTag::Clip);
             if n > 0 && same(last, p) {
                 es[n - 1].write(t);
             } else {
@@ -763,7 +775,8 @@ impl PolygonBuilder {
             v.pop();
             e.pop();
         }
-        out.unbounded = e.iter().any(|e| matches!(e, EdgeTag::Clip));
+        // (An edge dropped above may have been the only one on the box.)
+        out.unbounded = clip && e.iter().any(|e| matches!(e, EdgeTag::Clip));
         pr.mvc(xb)
     }
 
