@@ -441,7 +441,8 @@ impl PolygonBuilder {
             // so that sorting by slope groups all parallel lines together.
             let inv = 1.0 / a;
             let q = -b * inv + 0.0;
-            let (ub, ub_tag, lb, lb_tag) = if a > 0.0 { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
+            let pos = a > 0.0;
+            let (ub, ub_tag, lb, lb_tag) = if pos { (hi, upper, lo, lower) } else { (lo, lower, hi, upper) };
             // A finite bound gives a finite p. An infinite one gives p = +inf
             // (no bound on this side) or p = -inf (hi = -inf or lo = +inf:
             // nothing satisfies this side); so does a bound so large that
@@ -451,7 +452,7 @@ impl PolygonBuilder {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![ub_tag] }));
             }
             if pu < f64::INFINITY {
-                self.up.push(Line { p: pu, q, tag: LineTag::row(k, a > 0.0) });
+                self.up.push(Line { p: pu, q, tag: LineTag::row(k, pos) });
             }
             // Stored negated: max L = -min(-L).
             let pl = (c - lb) * inv;
@@ -459,7 +460,7 @@ impl PolygonBuilder {
                 return Err(PolygonError::Empty(EmptyPolygon { x: 0.0, clash: vec![lb_tag] }));
             }
             if pl < f64::INFINITY {
-                self.low.push(Line { p: pl, q: -q + 0.0, tag: LineTag::row(k, !(a > 0.0)) });
+                self.low.push(Line { p: pl, q: -q + 0.0, tag: LineTag::row(k, !pos) });
             }
         }
         if self.up.is_empty() {
