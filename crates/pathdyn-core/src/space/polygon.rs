@@ -522,6 +522,7 @@ impl PolygonBuilder {
     /// `range` where each envelope is one line over `[x_lo, x_hi]` (the
     /// common case): the same steps and operations on the two breakpoints
     /// `x_lo`, `x_hi`, without the merge.
+    #[inline(always)]
     fn range_two_lines(&self, pr: &Prepared) -> Result<Range, PolygonError> {
         let (a, b) = (self.up[0], self.low[0]);
         let g = |x: f64| a.at(x) - -b.at(x);
