@@ -403,7 +403,7 @@ mod avx512 {
     /// tables `8 m` entries (`vals`: `32 m`; `lines`: `m`).
     #[target_feature(enable = "avx512f")]
     pub(super) unsafe fn block(rows: [&[f64]; 5], m: usize, i0: usize, lanes: usize, t: Tables<'_>) -> Block {
-        debug_assert!(lanes >= 1 && lanes <= L && m <= MAX_ROWS);
+        debug_assert!((1..=L).contains(&lanes) && m <= MAX_ROWS);
         debug_assert!(rows.iter().all(|r| r.len() >= (i0 + lanes) * m));
         debug_assert!(t.pu.len() >= L * m && t.vals.len() >= 4 * L * m && t.lines.len() >= m);
         let zero = _mm512_setzero_pd();
@@ -467,8 +467,9 @@ mod avx512 {
                 let at = k * L;
                 _mm512_storeu_pd(t.pu.as_mut_ptr().add(at), _mm512_mask_blend_pd(ku, nan, up));
                 _mm512_storeu_pd(t.pl.as_mut_ptr().add(at), _mm512_mask_blend_pd(kl, nan, lp));
-                _mm512_storeu_pd(t.qu.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, q));
-                _mm512_storeu_pd(t.ql.as_mut_ptr().add(at), _mm512_maskz_mov_pd(line, _mm512_add_pd(neg(q), zero)));
+                // A lane without a line has p NaN: its q is never read.
+                _mm512_storeu_pd(t.qu.as_mut_ptr().add(at), q);
+                _mm512_storeu_pd(t.ql.as_mut_ptr().add(at), _mm512_add_pd(neg(q), zero));
             }
             *t.lines.get_unchecked_mut(k) = ku | kl;
             // Bounds on x. Starting from +inf / -inf, a strict comparison
