@@ -6,7 +6,9 @@
 //! The whole-set sweep is timed on the best kernel this CPU has and again on
 //! each lower one (`SweepKernel`), in the same binary: a same-time A/B.
 //!
-//! Run briefly: `cargo bench -p pathdyn-core --bench space -- --warm-up-time 1 --measurement-time 2`
+//! Run briefly: `cargo bench -p pathdyn-core --bench space -- --warm-up-time 1 --measurement-time 2`;
+//! minimum and median per sweep on each kernel, without criterion:
+//! `PATHDYN_MEDIAN=300 cargo bench -p pathdyn-core --bench space`.
 
 use criterion::{criterion_group, Criterion};
 use pathdyn_core::space::constraints::ConstraintSet;
@@ -164,11 +166,46 @@ fn instr(reps: usize) {
     black_box((&xmax, &out));
 }
 
+/// A quick same-time A/B without criterion: with `PATHDYN_MEDIAN=batches`
+/// the bench times that many batches of 10 sweeps (polygons + MVC) on each
+/// kernel this CPU has, in turn, and prints the minimum and the median time
+/// per sweep (the minimum is the figure a loaded machine distorts least).
+fn medians(batches: usize) {
+    let cs = problem(1000, 7);
+    let mut builder = PolygonBuilder::new();
+    let mut polys = vec![Polygon::default(); cs.points()];
+    let mut xmax = vec![0.0; cs.points()];
+    for k in SweepKernel::available().into_iter().rev() {
+        builder.limit_sweep_kernel(k);
+        let mut per_sweep: Vec<f64> = (0..batches.max(1))
+            .map(|_| {
+                let t = std::time::Instant::now();
+                for _ in 0..10 {
+                    builder.build_set(&cs, &mut polys, &mut xmax).unwrap();
+                }
+                black_box(&xmax);
+                t.elapsed().as_secs_f64() / 10.0 * 1e6
+            })
+            .collect();
+        per_sweep.sort_by(f64::total_cmp);
+        let n = per_sweep.len();
+        println!(
+            "polygons+mvc 1000 points, {k:?} kernel: min {:.1} us, median {:.1} us",
+            per_sweep[0],
+            per_sweep[n / 2]
+        );
+    }
+}
+
 criterion_group!(benches, bench);
 
 fn main() {
     if let Some(reps) = std::env::var("PATHDYN_INSTR").ok().and_then(|v| v.parse().ok()) {
         instr(reps);
+        return;
+    }
+    if let Some(batches) = std::env::var("PATHDYN_MEDIAN").ok().and_then(|v| v.parse().ok()) {
+        medians(batches);
         return;
     }
     benches();
