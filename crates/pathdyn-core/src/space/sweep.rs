@@ -333,7 +333,7 @@ mod avx512 {
     use std::arch::x86_64::*;
 
     /// Lanes of a register: points per block.
-    pub(super) const L: usize = 8;
+    pub(super) const L: usize = super::BLOCK;
     /// Rows a set may have for this kernel (a point's kept rows are a `u64`).
     pub(super) const MAX_ROWS: usize = 64;
 
@@ -639,7 +639,7 @@ impl SweepKernel {
     }
 }
 
-/// Points per block of the AVX-512 kernel (lanes of a register).
+/// Points per block of the AVX-512 kernel (the lanes of a register of f64).
 const BLOCK: usize = 8;
 
 /// Row entries (points times rows) below which a sweep stays on one
