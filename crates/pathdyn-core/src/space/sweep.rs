@@ -61,16 +61,24 @@ pub(super) struct SweepScratch {
 }
 
 impl SweepScratch {
-    /// Tables of `len` entries, for sets of `m` rows.
-    fn resize(&mut self, len: usize, m: usize) {
+    /// Tables of `len` entries, and where `blocks` (the AVX-512 kernel) its
+    /// values and line masks, for sets of `m` rows. Entries left from an
+    /// earlier sweep are not refilled: every kernel writes an entry before it
+    /// or `finish` reads it (AVX2: every padded row; AVX-512: the masks of
+    /// all rows, the lines and values of the rows with a line in some lane,
+    /// the only ones read).
+    fn resize(&mut self, len: usize, m: usize, blocks: bool) {
+        let fit = |v: &mut Vec<f64>, n: usize| {
+            v.truncate(n);
+            v.resize(n, f64::NAN);
+        };
         for v in [&mut self.pu, &mut self.qu, &mut self.pl, &mut self.ql] {
-            v.clear();
-            v.resize(len, f64::NAN);
+            fit(v, len);
         }
-        self.vals.clear();
-        self.vals.resize(4 * len, f64::NAN);
-        self.lines.clear();
-        self.lines.resize(m, 0);
+        fit(&mut self.vals, if blocks { 4 * len } else { 0 });
+        let masks = if blocks { m } else { 0 };
+        self.lines.truncate(masks);
+        self.lines.resize(masks, 0);
     }
 }
 
@@ -701,7 +709,8 @@ fn run(
 ) -> Result<(), (usize, PolygonError)> {
     let mut t = std::mem::take(&mut b.sweep);
     let m = cs.m();
-    t.resize(if kernel == SweepKernel::Avx512 { m * BLOCK } else { m.div_ceil(W) * W }, m);
+    let blocks = kernel == SweepKernel::Avx512;
+    t.resize(if blocks { m * BLOCK } else { m.div_ceil(W) * W }, m, blocks);
     let i0 = range.start;
     let mut result = Ok(());
     match kernel {
