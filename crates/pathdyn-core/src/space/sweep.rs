@@ -9,8 +9,10 @@
 //! builder at each point, which gives the same result:
 //!
 //! - a row with `alpha != 0` becomes its two bounding lines of eq. (15),
-//!   `u <= p_up + q x` and `-u <= p_low - q x` (a missing side is marked
-//!   NaN, which no comparison selects);
+//!   `u <= p_up + q x` and `-u <= p_low - q x` (the AVX2 kernel marks a
+//!   missing side NaN, which no comparison selects; the AVX-512 kernel keeps
+//!   per row the lanes that have each side, so it neither blends NaN in nor
+//!   tests for it);
 //! - a row in x only (eq. 13 right, eq. 14) becomes its bounds on x, folded
 //!   into `[x_lo, x_hi]` on the way.
 //!
@@ -45,7 +47,8 @@ const W: usize = 4;
 /// block's, entry `row * 8 + lane` (AVX-512 kernel).
 #[derive(Clone, Debug, Default)]
 pub(super) struct SweepScratch {
-    /// `p` of the upper line `u <= p + q x` of a row (NaN: none).
+    /// `p` of the upper line `u <= p + q x` of a row (AVX2: NaN where the
+    /// row has none; AVX-512: see `lines`).
     pu: Vec<f64>,
     /// Its slope `q`.
     qu: Vec<f64>,
@@ -56,8 +59,9 @@ pub(super) struct SweepScratch {
     /// The AVX-512 kernel's values of the lines at both ends of the x range
     /// (four entries per table entry).
     vals: Vec<f64>,
-    /// The AVX-512 kernel's lanes with a line, per row.
-    lines: Vec<u8>,
+    /// The AVX-512 kernel's lanes with an upper and with a lower line, per
+    /// row (its tables hold other values where a lane has none).
+    lines: Vec<[u8; 2]>,
 }
 
 impl SweepScratch {
@@ -78,7 +82,7 @@ impl SweepScratch {
         fit(&mut self.vals, if blocks { 4 * len } else { 0 });
         let masks = if blocks { m } else { 0 };
         self.lines.truncate(masks);
-        self.lines.resize(masks, 0);
+        self.lines.resize(masks, [0; 2]);
     }
 }
 
@@ -366,8 +370,9 @@ mod avx512 {
         pub(super) ql: &'t mut [f64],
         /// Values of the upper / lower lines at `x0` and `x1` (the prune's).
         pub(super) vals: &'t mut [f64],
-        /// Lanes where row `k` has a line (upper or lower).
-        pub(super) lines: &'t mut [u8],
+        /// Lanes where row `k` has an upper and a lower line; the other
+        /// lanes' entries in the line and value tables are not lines.
+        pub(super) lines: &'t mut [[u8; 2]],
     }
 
     #[inline(always)]
@@ -417,7 +422,6 @@ mod avx512 {
         let zero = _mm512_setzero_pd();
         let inf = _mm512_set1_pd(f64::INFINITY);
         let ninf = _mm512_set1_pd(f64::NEG_INFINITY);
-        let nan = _mm512_set1_pd(f64::NAN);
         let one = _mm512_set1_pd(1.0);
         let xrel = _mm512_set1_pd(X_ONLY_REL);
         let erel = _mm512_set1_pd(EMPTY_REL);
@@ -430,6 +434,8 @@ mod avx512 {
         let (mut xhi, mut khi) = (inf, _mm512_set1_epi64(-1));
         let (mut xb, mut klo) = (ninf, _mm512_set1_epi64(-1));
         let mut not_plain: __mmask8 = 0;
+        // Lanes with an upper / a lower line in some row.
+        let (mut any_u, mut any_l): (__mmask8, __mmask8) = (0, 0);
         for k in 0..m {
             // Dead lanes read as 0 <= 0 <= 0: x only, no bound.
             let gather = |s: &[f64]| _mm512_mask_i64gather_pd::<8>(zero, live, offsets, s.as_ptr().add(base + k));
@@ -473,13 +479,15 @@ mod avx512 {
                 kl = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(line, lp, inf);
                 let q = _mm512_add_pd(_mm512_mul_pd(neg(b), inv), zero);
                 let at = k * L;
-                _mm512_storeu_pd(t.pu.as_mut_ptr().add(at), _mm512_mask_blend_pd(ku, nan, up));
-                _mm512_storeu_pd(t.pl.as_mut_ptr().add(at), _mm512_mask_blend_pd(kl, nan, lp));
-                // A lane without a line has p NaN: its q is never read.
+                // Stored in every lane; read only where `lines` has one.
+                _mm512_storeu_pd(t.pu.as_mut_ptr().add(at), up);
+                _mm512_storeu_pd(t.pl.as_mut_ptr().add(at), lp);
                 _mm512_storeu_pd(t.qu.as_mut_ptr().add(at), q);
                 _mm512_storeu_pd(t.ql.as_mut_ptr().add(at), _mm512_add_pd(neg(q), zero));
             }
-            *t.lines.get_unchecked_mut(k) = ku | kl;
+            *t.lines.get_unchecked_mut(k) = [ku, kl];
+            any_u |= ku;
+            any_l |= kl;
             // Bounds on x. Starting from +inf / -inf, a strict comparison
             // admits only bounds below +inf / above -inf, never NaN (0 * inf
             // from a huge reciprocal), and keeps the first row at the extreme.
@@ -511,10 +519,11 @@ mod avx512 {
             // Per side: the first lexicographic minimum of (value at x0,
             // value at x1) and that of (value at x1, value at x0).
             let (mut u0, mut u1, mut l0, mut l1) = (Lexi::new(), Lexi::new(), Lexi::new(), Lexi::new());
-            let (mut any_u, mut any_l): (__mmask8, __mmask8) = (0, 0);
             let vals = t.vals.as_mut_ptr();
             for k in 0..m {
-                if *t.lines.get_unchecked(k) & prune == 0 {
+                let [lu, ll] = *t.lines.get_unchecked(k);
+                let (ok_u, ok_l) = (lu & prune, ll & prune);
+                if ok_u | ok_l == 0 {
                     continue;
                 }
                 let at = k * L;
@@ -523,10 +532,6 @@ mod avx512 {
                 let (pl, ql) = (_mm512_loadu_pd(t.pl.as_ptr().add(at)), _mm512_loadu_pd(t.ql.as_ptr().add(at)));
                 let (v0, v1) = (_mm512_add_pd(pu, _mm512_mul_pd(qu, x0)), _mm512_add_pd(pu, _mm512_mul_pd(qu, x1)));
                 let (w0, w1) = (_mm512_add_pd(pl, _mm512_mul_pd(ql, x0)), _mm512_add_pd(pl, _mm512_mul_pd(ql, x1)));
-                let ok_u = _mm512_mask_cmp_pd_mask::<_CMP_ORD_Q>(prune, v0, v1);
-                let ok_l = _mm512_mask_cmp_pd_mask::<_CMP_ORD_Q>(prune, w0, w1);
-                any_u |= ok_u;
-                any_l |= ok_l;
                 u0.push(ok_u, v0, v1, row);
                 u1.push(ok_u, v1, v0, row);
                 l0.push(ok_l, w0, w1, row);
@@ -544,7 +549,9 @@ mod avx512 {
             let mut keep_u = _mm512_or_si512(_mm512_sllv_epi64(ones, u0.row), _mm512_sllv_epi64(ones, u1.row));
             let mut keep_l = _mm512_or_si512(_mm512_sllv_epi64(ones, l0.row), _mm512_sllv_epi64(ones, l1.row));
             for k in 0..m {
-                if *t.lines.get_unchecked(k) & prune == 0 {
+                let [lu, ll] = *t.lines.get_unchecked(k);
+                let (ok_u, ok_l) = (lu & prune, ll & prune);
+                if ok_u | ok_l == 0 {
                     continue;
                 }
                 let at = 4 * k * L;
@@ -552,12 +559,12 @@ mod avx512 {
                 let (w0, w1) = (_mm512_loadu_pd(vals.add(at + 2 * L)), _mm512_loadu_pd(vals.add(at + 3 * L)));
                 let bit = _mm512_set1_epi64(1i64 << k);
                 let bu = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(
-                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(prune, v1, u0.w),
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(ok_u, v1, u0.w),
                     v0,
                     u1.w,
                 );
                 let bl = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(
-                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(prune, w1, l0.w),
+                    _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(ok_l, w1, l0.w),
                     w0,
                     l1.w,
                 );
@@ -567,7 +574,8 @@ mod avx512 {
             _mm512_storeu_epi64(up.as_mut_ptr() as *mut i64, keep_u);
             _mm512_storeu_epi64(low.as_mut_ptr() as *mut i64, keep_l);
             // A side with lines but no first minimum: all at +inf at both ends.
-            slow |= (any_u & _mm512_cmpeq_epi64_mask(u0.row, none)) | (any_l & _mm512_cmpeq_epi64_mask(l0.row, none));
+            slow |= prune
+                & ((any_u & _mm512_cmpeq_epi64_mask(u0.row, none)) | (any_l & _mm512_cmpeq_epi64_mask(l0.row, none)));
         }
         let (mut vhi, mut vkhi, mut vb, mut vklo) = ([0.0; L], [0i64; L], [0.0; L], [0i64; L]);
         _mm512_storeu_pd(vhi.as_mut_ptr(), xhi);
@@ -580,10 +588,9 @@ mod avx512 {
             let l = all.trailing_zeros() as usize;
             all &= all - 1;
             for k in 0..m {
-                if *t.lines.get_unchecked(k) & (1 << l) != 0 {
-                    up[l] |= u64::from(!t.pu.get_unchecked(k * L + l).is_nan()) << k;
-                    low[l] |= u64::from(!t.pl.get_unchecked(k * L + l).is_nan()) << k;
-                }
+                let [lu, ll] = *t.lines.get_unchecked(k);
+                up[l] |= u64::from((lu >> l) & 1) << k;
+                low[l] |= u64::from((ll >> l) & 1) << k;
             }
         }
         let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
