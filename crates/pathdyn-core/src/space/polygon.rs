@@ -174,12 +174,22 @@ fn lower_envelope(lines: &mut Vec<Line>, brk: &mut Vec<f64>) {
         return;
     }
     if n == 2 {
-        if envelope_order(&lines[1], &lines[0]).is_lt() {
-            lines.swap(0, 1);
+        // The stack pass below on two lines, written out (the most common
+        // case after pruning but one): the same steps and operations.
+        let (mut a, mut b) = (lines[0], lines[1]);
+        if envelope_order(&b, &a).is_lt() {
+            (a, b) = (b, a);
         }
-    } else {
-        lines.sort_unstable_by(envelope_order);
+        if (a.q - b.q).abs() <= SLOPE_REL * (a.q.abs() + b.q.abs()) {
+            lines[0] = if b.p >= a.p { a } else { b };
+            lines.truncate(1);
+        } else {
+            brk.push(cross(&a, &b));
+            (lines[0], lines[1]) = (a, b);
+        }
+        return;
     }
+    lines.sort_unstable_by(envelope_order);
     // Stack pass: the envelope so far is `lines[..h]`, `h <= k`, so
     // writing `lines[h]` never overwrites a line still to be read.
     let mut h = 1;
@@ -700,7 +710,7 @@ impl PolygonBuilder {
     }
 
     /// The polygon's vertices and edges from the envelopes and its x range
-    /// into `out` (cleared by the caller); returns the MVC as `build` does.
+    /// into `out` (cleared here, its vectors reused); returns the MVC as `build` does.
     #[inline(always)]
     pub(super) fn assemble(&self, pr: &Prepared, r: Range, out: &mut Polygon) -> f64 {
         let Range { xa, xb } = r;
@@ -791,6 +801,8 @@ impl PolygonBuilder {
     }
 }
 
+/// Two vertices within [`VERTEX_MERGE_REL`] of each other in both
+/// coordinates.
 fn same(a: [f64; 2], b: [f64; 2]) -> bool {
     (a[0] - b[0]).abs() <= VERTEX_MERGE_REL * (1.0 + a[0].abs())
         && (a[1] - b[1]).abs() <= VERTEX_MERGE_REL * (1.0 + a[1].abs())

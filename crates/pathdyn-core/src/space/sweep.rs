@@ -901,11 +901,7 @@ fn finish(
     let r = b.range(&pr)?;
     match out {
         Out::Polygons { polygons, x_max } => {
-            let p = &mut polygons[slot];
-            p.vertices.clear();
-            p.edges.clear();
-            p.unbounded = false;
-            x_max[slot] = b.assemble(&pr, r, p);
+            x_max[slot] = b.assemble(&pr, r, &mut polygons[slot]);
         }
         Out::MaxX(x) => {
             x[slot] = pr.mvc(r.xb);
