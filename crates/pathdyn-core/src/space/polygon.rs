@@ -262,8 +262,20 @@ pub(super) fn prune_lines(lines: &mut Vec<Line>, vals: &mut Vec<[f64; 2]>, x0: f
 /// `memmove`).
 #[inline(always)]
 fn clip_envelope(hull: &mut Vec<Line>, brk: &mut Vec<f64>, x0: f64, x1: f64) {
-    if brk.is_empty() {
-        return;
+    match brk[..] {
+        [] => return,
+        // Two lines (the common chain but one): the steps below written out.
+        [b] => {
+            if b <= x0 {
+                hull[0] = hull[1];
+            } else if b < x1 {
+                return;
+            }
+            hull.truncate(1);
+            brk.clear();
+            return;
+        }
+        _ => {}
     }
     let first = brk.iter().take_while(|&&b| b <= x0).count();
     let keep = brk[first..].iter().take_while(|&&b| b < x1).count();
