@@ -871,10 +871,9 @@ fn finish(
         EdgeTag::Row { row: khi, side: if beta[khi] > 0.0 { Side::Upper } else { Side::Lower } }
     };
     let side = |k: usize, up: bool| LineTag::row(k, (alpha[k] > 0.0) == up);
-    let mut up = std::mem::take(&mut b.up);
-    let mut low = std::mem::take(&mut b.low);
+    let u_box = b.u_box;
     for (c, (p, q, lines, is_up)) in
-        [(&t.pu, &t.qu, &mut up, true), (&t.pl, &t.ql, &mut low, false)].into_iter().enumerate()
+        [(&t.pu, &t.qu, &mut b.up, true), (&t.pl, &t.ql, &mut b.low, false)].into_iter().enumerate()
     {
         lines.clear();
         match kept {
@@ -892,11 +891,9 @@ fn finish(
             }
         }
         if lines.is_empty() {
-            lines.push(Line { p: b.u_box, q: 0.0, tag: LineTag::CLIP });
+            lines.push(Line { p: u_box, q: 0.0, tag: LineTag::CLIP });
         }
     }
-    b.up = up;
-    b.low = low;
     let pr = b.envelopes(super::polygon::Prepared { xlo, xlo_tag, xhi, xhi_tag });
     let r = b.range(&pr)?;
     match out {
