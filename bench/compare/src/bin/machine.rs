@@ -38,14 +38,15 @@ fn best_ns(ops: usize, f: impl Fn() -> f64) -> f64 {
 mod units {
     use std::arch::x86_64::*;
 
-    /// Eight independent chains of `vdivpd zmm`, `n` steps each.
+    /// Eight independent chains of `vdivpd zmm` (or, with `MUL`, of
+    /// `vmulpd zmm`), `n` steps each.
     #[target_feature(enable = "avx512f")]
-    pub unsafe fn div512(n: usize) -> f64 {
+    pub unsafe fn chains512<const MUL: bool>(n: usize) -> f64 {
         let mut a = [_mm512_set1_pd(1.0); 8];
         let f = _mm512_set1_pd(1.000_000_1);
         for _ in 0..n {
             for v in a.iter_mut() {
-                *v = _mm512_div_pd(*v, f);
+                *v = if MUL { _mm512_mul_pd(*v, f) } else { _mm512_div_pd(*v, f) };
             }
         }
         a.iter().map(|&v| _mm512_reduce_add_pd(v)).sum()
@@ -68,19 +69,6 @@ mod units {
                 s.iter().sum::<f64>()
             })
             .sum()
-    }
-
-    /// Eight independent chains of `vmulpd zmm`.
-    #[target_feature(enable = "avx512f")]
-    pub unsafe fn mul512(n: usize) -> f64 {
-        let mut a = [_mm512_set1_pd(1.0); 8];
-        let f = _mm512_set1_pd(1.000_000_1);
-        for _ in 0..n {
-            for v in a.iter_mut() {
-                *v = _mm512_mul_pd(*v, f);
-            }
-        }
-        a.iter().map(|&v| _mm512_reduce_add_pd(v)).sum()
     }
 
     /// `n` rounds of four independent gathers of eight f64 at the sweep's
@@ -149,9 +137,9 @@ fn main() {
         // SAFETY: the features were detected just above.
         let (d512, d256, m512, g512) = unsafe {
             (
-                best_ns(8 * n, || units::div512(n)),
+                best_ns(8 * n, || units::chains512::<false>(n)),
                 best_ns(8 * n, || units::div256(n)),
-                best_ns(8 * 10 * n, || units::mul512(10 * n)),
+                best_ns(8 * 10 * n, || units::chains512::<true>(10 * n)),
                 best_ns(4 * 10 * n, || units::gather512(10 * n, &data)),
             )
         };
