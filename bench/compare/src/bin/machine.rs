@@ -43,7 +43,7 @@ mod units {
     #[target_feature(enable = "avx512f")]
     pub unsafe fn chains512<const MUL: bool>(n: usize) -> f64 {
         let mut a = [_mm512_set1_pd(1.0); 8];
-        let f = _mm512_set1_pd(1.000_000_1);
+        let f = _mm512_set1_pd(std::hint::black_box(1.000_000_1));
         for _ in 0..n {
             for v in a.iter_mut() {
                 *v = if MUL { _mm512_mul_pd(*v, f) } else { _mm512_div_pd(*v, f) };
@@ -56,7 +56,7 @@ mod units {
     #[target_feature(enable = "avx2")]
     pub unsafe fn div256(n: usize) -> f64 {
         let mut a = [_mm256_set1_pd(1.0); 8];
-        let f = _mm256_set1_pd(1.000_000_1);
+        let f = _mm256_set1_pd(std::hint::black_box(1.000_000_1));
         for _ in 0..n {
             for v in a.iter_mut() {
                 *v = _mm256_div_pd(*v, f);
@@ -132,7 +132,8 @@ fn main() {
     let blocks = POINTS.div_ceil(BLOCK);
     #[cfg(target_arch = "x86_64")]
     if std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("avx2") {
-        let n = 1_000_000;
+        // Opaque, so that no loop is folded away.
+        let n = std::hint::black_box(1_000_000);
         let data = vec![1.0f64; 8192];
         // SAFETY: the features were detected just above.
         let (d512, d256, m512, g512) = unsafe {
