@@ -1,0 +1,386 @@
+//! The AVX-512 kernel's finish for small chains: eight points at once, one
+//! per lane, for the points whose pruned chains hold one or two lines each
+//! (most points of a real set: the speed limits fold x into a short range,
+//! over which few lines can bound u).
+//!
+//! The scalar finish (`finish` in `sweep.rs`) runs the row-by-row builder's
+//! envelope (`lower_envelope`, `clip_envelope`), range (`range`,
+//! `range_two_lines`) and vertex code (`assemble`) on each point. On chains
+//! this short those are a dozen data-dependent branches per point, which
+//! the CPU mispredicts as often as the shapes change from point to point.
+//! Here every branch becomes a lane mask, and the steps are written out for
+//! chains of one or two lines:
+//!
+//! - the envelope of two lines (eq. 15's bounds, their lower envelope): the
+//!   envelope order (slope descending, then intercept, by `total_cmp`), the
+//!   parallel test against `SLOPE_REL`, the breakpoint, and the clip to
+//!   `[x_lo, x_hi]`;
+//! - the x range of the polygon (`min U - max L >= 0`, eq. 14): the merged
+//!   breakpoints padded to four (a missing one repeats `x_hi`, which leaves
+//!   every choice of the scalar walk the same: the first strict maximum of
+//!   `g`, and the intervals searched for its zeros), `g` at each, and the
+//!   crossings at both ends;
+//! - the vertices: the six candidates `assemble` can put (two at the
+//!   bottom, one on each chain, two at the top), and the run of merges
+//!   `same` makes, tracked in order.
+//!
+//! Every value is computed by the same IEEE operations as the scalar code,
+//! in the same order (no fused multiply-add), so a lane finished here gives
+//! the scalar finish's bits; the sweep tests compare both against the
+//! row-by-row builder bit for bit. A lane whose polygon is degenerate
+//! (`x_hi = x_lo`, a range of one point, an empty polygon) or whose x range
+//! is unbounded is left to the scalar finish, which also names an empty
+//! polygon's clash.
+
+use super::avx512::{Block, L};
+use crate::space::polygon::{SLOPE_REL, VERTEX_MERGE_REL};
+use std::arch::x86_64::*;
+
+/// Vertex candidates of one polygon (`assemble`): bottom-left, bottom-right,
+/// the upper chain's breakpoint, top-right, top-left, the lower chain's
+/// breakpoint.
+pub(in crate::space) const SLOTS: usize = 6;
+
+/// Edge codes of the candidates: the upper chain's first and second kept
+/// line (row order), the lower chain's, the x_lo bound, the x_hi bound.
+pub(in crate::space) const CODE_XLO: i64 = 4;
+pub(in crate::space) const CODE_XHI: i64 = 5;
+
+/// What the small finish gives, per lane.
+pub(in crate::space) struct Small {
+    /// Lanes finished here; the others take the scalar finish.
+    pub(in crate::space) done: u8,
+    /// The polygon's largest x (the MVC squared, eq. 14).
+    pub(in crate::space) xb: [f64; L],
+    /// Rows of the kept lines: upper first, upper second, lower first,
+    /// lower second (second: where the chain has two), then lane.
+    pub(in crate::space) rows: [[i64; L]; 4],
+    /// Candidate vertices `[u, x]` by slot, then lane (`VERTS` only).
+    pub(in crate::space) u: [[f64; L]; SLOTS],
+    pub(in crate::space) x: [[f64; L]; SLOTS],
+    /// The edge code of each candidate.
+    pub(in crate::space) code: [[i64; L]; SLOTS],
+    /// Per slot, the lanes where the candidate is a new vertex, and those
+    /// where it merges into the last one (which takes its edge).
+    pub(in crate::space) keep: [u8; SLOTS],
+    pub(in crate::space) merge: [u8; SLOTS],
+}
+
+impl Small {
+    pub(in crate::space) fn new() -> Small {
+        Small {
+            done: 0,
+            xb: [0.0; L],
+            rows: [[0; L]; 4],
+            u: [[0.0; L]; SLOTS],
+            x: [[0.0; L]; SLOTS],
+            code: [[0; L]; SLOTS],
+            keep: [0; SLOTS],
+            merge: [0; SLOTS],
+        }
+    }
+}
+
+/// The line tables a block wrote (`k * 8 + lane`).
+pub(in crate::space) struct Lines<'t> {
+    pub(in crate::space) pu: &'t [f64],
+    pub(in crate::space) qu: &'t [f64],
+    pub(in crate::space) pl: &'t [f64],
+    pub(in crate::space) ql: &'t [f64],
+}
+
+/// One chain after its envelope and clip: the first line, the second where
+/// two remain (`two`), the breakpoint between them, and which of the
+/// chain's kept lines (row order) each is (`*_second`).
+#[derive(Clone, Copy)]
+struct Chain {
+    p0: __m512d,
+    q0: __m512d,
+    first_second: __mmask8,
+    p1: __m512d,
+    q1: __m512d,
+    second_second: __mmask8,
+    brk: __m512d,
+    two: __mmask8,
+}
+
+impl Chain {
+    /// The segment active right of `x` (`seg(brk, x, true)`): the second
+    /// line where the breakpoint is at or left of `x`.
+    #[inline(always)]
+    unsafe fn right_of(&self, x: __m512d) -> __mmask8 {
+        _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(self.two, self.brk, x)
+    }
+
+    /// The segment active left of `x` (`seg(brk, x, false)`).
+    #[inline(always)]
+    unsafe fn left_of(&self, x: __m512d) -> __mmask8 {
+        _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(self.two, self.brk, x)
+    }
+
+    /// `Line::at(x)` of the segment `second` names: `p + q x`.
+    #[inline(always)]
+    unsafe fn at(&self, second: __mmask8, x: __m512d) -> __m512d {
+        let p = _mm512_mask_blend_pd(second, self.p0, self.p1);
+        let q = _mm512_mask_blend_pd(second, self.q0, self.q1);
+        _mm512_add_pd(p, _mm512_mul_pd(q, x))
+    }
+
+    /// The line of the segment `second` names, and which kept line it is.
+    #[inline(always)]
+    unsafe fn line(&self, second: __mmask8) -> (__m512d, __m512d, __mmask8) {
+        let p = _mm512_mask_blend_pd(second, self.p0, self.p1);
+        let q = _mm512_mask_blend_pd(second, self.q0, self.q1);
+        (p, q, (second & self.second_second) | (!second & self.first_second))
+    }
+}
+
+#[inline(always)]
+unsafe fn neg(v: __m512d) -> __m512d {
+    _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(v), _mm512_set1_epi64(i64::MIN)))
+}
+
+/// `f64::total_cmp`'s key: the bits as a signed integer, all but the sign
+/// flipped where negative.
+#[inline(always)]
+unsafe fn key(v: __m512d) -> __m512i {
+    let b = _mm512_castpd_si512(v);
+    _mm512_xor_si512(b, _mm512_srli_epi64::<1>(_mm512_srai_epi64::<63>(b)))
+}
+
+/// `lower_envelope` and `clip_envelope` on one chain: lines `a1`, `a2` in
+/// row order (`a2` where `two`).
+#[inline(always)]
+unsafe fn chain(two: __mmask8, a1: (__m512d, __m512d), a2: (__m512d, __m512d), x0: __m512d, x1: __m512d) -> Chain {
+    let (kq1, kq2) = (key(a1.1), key(a2.1));
+    let (kp1, kp2) = (key(a1.0), key(a2.0));
+    // `envelope_order(a2, a1)` is less: a2's slope greater, or equal and its
+    // intercept lower (the tags never decide: a1's row is the lower).
+    let swap = two
+        & (_mm512_cmplt_epi64_mask(kq1, kq2) | (_mm512_cmpeq_epi64_mask(kq1, kq2) & _mm512_cmplt_epi64_mask(kp2, kp1)));
+    let (ap, aq) = (_mm512_mask_blend_pd(swap, a1.0, a2.0), _mm512_mask_blend_pd(swap, a1.1, a2.1));
+    let (bp, bq) = (_mm512_mask_blend_pd(swap, a2.0, a1.0), _mm512_mask_blend_pd(swap, a2.1, a1.1));
+    let dq = _mm512_sub_pd(aq, bq);
+    let tol = _mm512_mul_pd(_mm512_set1_pd(SLOPE_REL), _mm512_add_pd(_mm512_abs_pd(aq), _mm512_abs_pd(bq)));
+    let par = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(two, _mm512_abs_pd(dq), tol);
+    // `cross(a, b)`.
+    let brk = _mm512_div_pd(_mm512_sub_pd(bp, ap), dq);
+    let crossing = two & !par;
+    let left = _mm512_mask_cmp_pd_mask::<_CMP_LE_OQ>(crossing, brk, x0);
+    let inside = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(crossing & !left, brk, x1);
+    // The one line left: `b` of parallel lines when it is lower, `b` of
+    // crossing lines when the breakpoint is left of x0, `a` otherwise.
+    let take_b = (par & !_mm512_cmp_pd_mask::<_CMP_GE_OQ>(bp, ap)) | left;
+    Chain {
+        p0: _mm512_mask_blend_pd(take_b, ap, bp),
+        q0: _mm512_mask_blend_pd(take_b, aq, bq),
+        first_second: swap ^ take_b,
+        p1: bp,
+        q1: bq,
+        second_second: two & !swap,
+        brk,
+        two: inside,
+    }
+}
+
+/// Rust's `f64::clamp` (`x < lo` gives lo, then `x > hi` gives hi).
+#[inline(always)]
+unsafe fn clamp(x: __m512d, lo: __m512d, hi: __m512d) -> __m512d {
+    let x = _mm512_mask_mov_pd(x, _mm512_cmp_pd_mask::<_CMP_LT_OQ>(x, lo), lo);
+    _mm512_mask_mov_pd(x, _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x, hi), hi)
+}
+
+/// Where `min U = max L` between `t0` and `t1` (`range`'s crossing): the
+/// segments active at the interval's middle, their crossing, clamped into
+/// the interval; `fallback` where the lines are parallel or the crossing
+/// is not finite.
+#[inline(always)]
+unsafe fn zero_of_g(up: &Chain, low: &Chain, t0: __m512d, t1: __m512d, fallback: __m512d) -> __m512d {
+    let mid = _mm512_mul_pd(_mm512_set1_pd(0.5), _mm512_add_pd(t0, t1));
+    let (ap, aq, _) = up.line(up.right_of(mid));
+    let (bp, bq, _) = low.line(low.right_of(mid));
+    let (blp, blq) = (neg(bp), neg(bq));
+    let differ = _mm512_cmp_pd_mask::<_CMP_NEQ_UQ>(aq, blq);
+    let x = _mm512_mask_div_pd(fallback, differ, _mm512_sub_pd(blp, ap), _mm512_sub_pd(aq, blq));
+    let finite = _mm512_cmp_pd_mask::<_CMP_LT_OQ>(_mm512_abs_pd(x), _mm512_set1_pd(f64::INFINITY));
+    _mm512_mask_blend_pd(finite, fallback, clamp(x, t0, t1))
+}
+
+/// Two vertices within `VERTEX_MERGE_REL` (`same`).
+#[inline(always)]
+unsafe fn same(au: __m512d, ax: __m512d, bu: __m512d, bx: __m512d) -> __mmask8 {
+    let one = _mm512_set1_pd(1.0);
+    let rel = _mm512_set1_pd(VERTEX_MERGE_REL);
+    let near = |a: __m512d, b: __m512d| {
+        _mm512_cmp_pd_mask::<_CMP_LE_OQ>(
+            _mm512_abs_pd(_mm512_sub_pd(a, b)),
+            _mm512_mul_pd(rel, _mm512_add_pd(one, _mm512_abs_pd(a))),
+        )
+    };
+    near(au, bu) & near(ax, bx)
+}
+
+/// The small finish of a block's lanes (see the module's doc); `VERTS`: the
+/// vertex candidates too, else only the MVC.
+///
+/// # Safety
+/// The CPU must have AVX-512F and CD; `lines` are the tables `blk` was computed
+/// with (`8 m` entries each, `m` rows).
+#[target_feature(enable = "avx512f,avx512cd")]
+pub(in crate::space) unsafe fn small<const VERTS: bool>(blk: &Block, lines: &Lines<'_>, lanes: usize, out: &mut Small) {
+    let zero = _mm512_setzero_pd();
+    let live: __mmask8 = ((1u32 << lanes) - 1) as u8;
+    let xb = _mm512_loadu_pd(blk.xb.as_ptr());
+    let x1 = _mm512_loadu_pd(blk.xhi.as_ptr());
+    // `finish`'s x_lo: the folded lower bound where positive, else 0.
+    let x0 = _mm512_mask_blend_pd(_mm512_cmp_pd_mask::<_CMP_GT_OQ>(xb, zero), zero, xb);
+    let mut ok = live & !blk.slow & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(x1, x0);
+    ok &= _mm512_cmp_pd_mask::<_CMP_LT_OQ>(x1, _mm512_set1_pd(f64::INFINITY));
+    // Each chain's kept rows: one or two (the mask without its lowest bit
+    // has at most one), their indices by trailing zeros (63 - the leading
+    // zeros of the lowest bit), and their entries in the tables.
+    let one = _mm512_set1_epi64(1);
+    let lane = _mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0);
+    let rows_of = |mask: *const u64| {
+        let m = _mm512_loadu_epi64(mask as *const i64);
+        let rest = _mm512_and_si512(m, _mm512_sub_epi64(m, one));
+        let short = _mm512_test_epi64_mask(m, m) & !_mm512_test_epi64_mask(rest, _mm512_sub_epi64(rest, one));
+        let tz = |v: __m512i| {
+            let low = _mm512_and_si512(v, _mm512_sub_epi64(_mm512_setzero_si512(), v));
+            _mm512_sub_epi64(_mm512_set1_epi64(63), _mm512_lzcnt_epi64(low))
+        };
+        let (k1, k2) = (tz(m), tz(rest));
+        let at = |k: __m512i| _mm512_add_epi64(_mm512_slli_epi64::<3>(k), lane);
+        (short, _mm512_test_epi64_mask(rest, rest), k1, k2, at(k1), at(k2))
+    };
+    let (short_u, two_u, ku1, ku2, iu1, iu2) = rows_of(blk.up.as_ptr());
+    let (short_l, two_l, kl1, kl2, il1, il2) = rows_of(blk.low.as_ptr());
+    let ok = ok & short_u & short_l;
+    out.done = 0;
+    if ok == 0 {
+        return;
+    }
+    for (r, k) in out.rows.iter_mut().zip([ku1, ku2, kl1, kl2]) {
+        _mm512_storeu_epi64(r.as_mut_ptr(), k);
+    }
+    let idx = [iu1, iu2, il1, il2];
+    let gather = |m: __mmask8, k: usize, t: &[f64]| _mm512_mask_i64gather_pd::<8>(zero, m, idx[k], t.as_ptr());
+    let (two_u, two_l) = (two_u & ok, two_l & ok);
+    let a1 = (gather(ok, 0, lines.pu), gather(ok, 0, lines.qu));
+    let a2 = (gather(two_u, 1, lines.pu), gather(two_u, 1, lines.qu));
+    let up = chain(two_u, a1, a2, x0, x1);
+    let b1 = (gather(ok, 2, lines.pl), gather(ok, 2, lines.ql));
+    let b2 = (gather(two_l, 3, lines.pl), gather(two_l, 3, lines.ql));
+    let low = chain(two_l, b1, b2, x0, x1);
+
+    // `range`: breakpoints t0 = x_lo < t1 <= t2 <= t3 = x_hi, a missing one
+    // (a chain of one line, or both breakpoints at the same x) repeating x_hi.
+    let (vu, vl) = (up.two, low.two);
+    let u_first = vu & (!vl | _mm512_cmp_pd_mask::<_CMP_LE_OQ>(up.brk, low.brk));
+    let first = _mm512_mask_blend_pd(u_first, _mm512_mask_blend_pd(vl, x1, low.brk), up.brk);
+    let other = _mm512_mask_blend_pd(u_first, up.brk, low.brk);
+    let has_other = vu & vl & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(other, first);
+    let ts = [x0, first, _mm512_mask_blend_pd(has_other, x1, other), x1];
+    let mut gs = [zero; 4];
+    let (mut gbest, mut best) = (_mm512_set1_pd(f64::NEG_INFINITY), _mm512_setzero_si512());
+    for k in 0..4 {
+        let t = ts[k];
+        let g = _mm512_sub_pd(up.at(up.right_of(t), t), neg(low.at(low.right_of(t), t)));
+        let better = _mm512_cmp_pd_mask::<_CMP_GT_OQ>(g, gbest);
+        gbest = _mm512_mask_mov_pd(gbest, better, g);
+        best = _mm512_mask_mov_epi64(best, better, _mm512_set1_epi64(k as i64));
+        gs[k] = g;
+    }
+    // Lanes whose range is more than one point; the empty and the
+    // one-point ranges go to the scalar finish.
+    let ok = ok & _mm512_cmp_pd_mask::<_CMP_GE_OQ>(gbest, zero);
+    let nonneg = |k: usize| _mm512_cmp_pd_mask::<_CMP_GE_OQ>(gs[k], zero);
+    let best_gt = |k: i64| _mm512_cmpgt_epi64_mask(best, _mm512_set1_epi64(k));
+    // Lower end: the first interval left of the best point where g turns
+    // non-negative, where g(t0) < 0.
+    let mut xa = x0;
+    let need_a = ok & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(gs[0], zero);
+    if need_a != 0 {
+        let c0 = best_gt(0) & nonneg(1);
+        let c1 = !c0 & best_gt(1) & nonneg(2);
+        let c2 = !c0 & !c1 & best_gt(2) & nonneg(3);
+        let t0 = _mm512_mask_blend_pd(c0, _mm512_mask_blend_pd(c1, ts[2], ts[1]), ts[0]);
+        let t1 = _mm512_mask_blend_pd(c0, _mm512_mask_blend_pd(c1, ts[3], ts[2]), ts[1]);
+        xa = _mm512_mask_mov_pd(xa, need_a & (c0 | c1 | c2), zero_of_g(&up, &low, t0, t1, t1));
+    }
+    // Upper end: the last interval right of it where g is still
+    // non-negative at its start, where g(t3) < 0.
+    let mut xr = x1;
+    let need_b = ok & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(gs[3], zero);
+    if need_b != 0 {
+        let d2 = !best_gt(2) & nonneg(2);
+        let d1 = !d2 & !best_gt(1) & nonneg(1);
+        let d0 = !d2 & !d1 & !best_gt(0) & nonneg(0);
+        let t0 = _mm512_mask_blend_pd(d2, _mm512_mask_blend_pd(d1, ts[0], ts[1]), ts[2]);
+        let t1 = _mm512_mask_blend_pd(d2, _mm512_mask_blend_pd(d1, ts[1], ts[2]), ts[3]);
+        xr = _mm512_mask_mov_pd(xr, need_b & (d0 | d1 | d2), zero_of_g(&up, &low, t0, t1, t0));
+    }
+    // `xb.max(xa)` is xb where the range is more than a point.
+    let ok = ok & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(xr, xa);
+    out.done = ok;
+    _mm512_storeu_pd(out.xb.as_mut_ptr(), xr);
+    if !VERTS {
+        return;
+    }
+
+    // `assemble`, slot by slot.
+    let half = _mm512_set1_pd(0.5);
+    let code = |base: i64, second: __mmask8| {
+        _mm512_mask_blend_epi64(second, _mm512_set1_epi64(base), _mm512_set1_epi64(base + 1))
+    };
+    let mut slots = [(zero, zero, _mm512_setzero_si512(), 0 as __mmask8); SLOTS];
+    // Bottom.
+    let ku = up.right_of(xa);
+    let ul = neg(low.at(low.right_of(xa), xa));
+    let uu = up.at(ku, xa);
+    let (_, _, ku_id) = up.line(ku);
+    let two_bottom = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(xa, x0) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(uu, ul);
+    let mid_u = _mm512_mul_pd(half, _mm512_add_pd(ul, uu));
+    slots[0] = (
+        _mm512_mask_blend_pd(two_bottom, mid_u, ul),
+        xa,
+        _mm512_mask_blend_epi64(two_bottom, code(0, ku_id), _mm512_set1_epi64(CODE_XLO)),
+        ok,
+    );
+    slots[1] = (uu, xa, code(0, ku_id), two_bottom);
+    // The upper chain's breakpoint, going up the right side.
+    let right = vu & !ku & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(up.brk, xr) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(up.brk, xa);
+    slots[2] = (up.at(0xff, up.brk), up.brk, code(0, up.second_second), right);
+    // Top.
+    let kl = low.left_of(xr);
+    let ul = neg(low.at(kl, xr));
+    let uu = up.at(up.left_of(xr), xr);
+    let (_, _, kl_id) = low.line(kl);
+    let two_top = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(xr, x1) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(uu, ul);
+    let mid_u = _mm512_mul_pd(half, _mm512_add_pd(ul, uu));
+    slots[3] = (
+        _mm512_mask_blend_pd(two_top, mid_u, uu),
+        xr,
+        _mm512_mask_blend_epi64(two_top, code(2, kl_id), _mm512_set1_epi64(CODE_XHI)),
+        ok,
+    );
+    slots[4] = (ul, xr, code(2, kl_id), two_top);
+    // The lower chain's breakpoint, going down the left side.
+    let left = kl & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(low.brk, xa) & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(low.brk, xr);
+    slots[5] = (neg(low.at(0, low.brk)), low.brk, code(2, low.first_second), left);
+    // The runs of equal vertices: a candidate equal to the last vertex put
+    // merges into it.
+    let (mut lu, mut lx, mut have) = (zero, zero, 0 as __mmask8);
+    for (j, &(u, x, c, valid)) in slots.iter().enumerate() {
+        let merge = valid & have & same(lu, lx, u, x);
+        let keep = valid & !merge;
+        lu = _mm512_mask_mov_pd(lu, keep, u);
+        lx = _mm512_mask_mov_pd(lx, keep, x);
+        have |= keep;
+        out.keep[j] = keep;
+        out.merge[j] = merge;
+        _mm512_storeu_pd(out.u[j].as_mut_ptr(), u);
+        _mm512_storeu_pd(out.x[j].as_mut_ptr(), x);
+        _mm512_storeu_epi64(out.code[j].as_mut_ptr(), c);
+    }
+}
