@@ -359,6 +359,9 @@ mod avx512 {
         /// to be loaded as one).
         pub(super) xhi: [f64; L],
         pub(super) xb: [f64; L],
+        /// Their rows (-1: none).
+        pub(super) khi: [i64; L],
+        pub(super) klo: [i64; L],
         /// The rows whose upper / lower lines are kept (`prune`, or every
         /// line where `x_hi` is infinite).
         pub(super) up: [u64; L],
@@ -602,7 +605,7 @@ mod avx512 {
         }
         let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
         let fold = std::array::from_fn(|l| Fold { xhi: vhi[l], khi: row(vkhi[l]), xb: vb[l], klo: row(vklo[l]) });
-        Block { fold, xhi: vhi, xb: vb, up, low, slow }
+        Block { fold, xhi: vhi, xb: vb, khi: vkhi, klo: vklo, up, low, slow }
     }
 }
 
@@ -732,7 +735,7 @@ fn run(
     match kernel {
         #[cfg(target_arch = "x86_64")]
         SweepKernel::Avx512 => {
-            let mut sm = small::Small::new();
+            let mut sm = small::Small::new(m);
             let mut i = range.start;
             'blocks: while i < range.end {
                 let lanes = (range.end - i).min(BLOCK);
@@ -750,17 +753,18 @@ fn run(
                 // sized for blocks of this set just above.
                 let blk = unsafe { avx512::block(rows, m, i, lanes, tables) };
                 let lines = small::Lines { pu: &t.pu, qu: &t.qu, pl: &t.pl, ql: &t.ql };
+                let set = (&cs.alpha[..], &cs.beta[..]);
                 // SAFETY: AVX-512F was detected; `lines` are the tables the
                 // block was just computed with.
                 unsafe {
                     match out {
-                        Out::Polygons { .. } => small::small::<true>(&blk, &lines, lanes, &mut sm),
-                        Out::MaxX(_) => small::small::<false>(&blk, &lines, lanes, &mut sm),
+                        Out::Polygons { .. } => small::small::<true>(&blk, &lines, set, i, lanes, &mut sm),
+                        Out::MaxX(_) => small::small::<false>(&blk, &lines, set, i, lanes, &mut sm),
                     }
                 }
                 for l in 0..lanes {
                     let r = if sm.done & (1 << l) != 0 {
-                        put_small(cs, &blk.fold[l], &sm, l, &mut out, i + l, i + l - i0);
+                        put_small(&sm, l, &mut out, i + l - i0);
                         Ok(())
                     } else if blk.slow & (1 << l) != 0 {
                         row_by_row(b, cs, &mut out, i + l, i + l - i0)
@@ -945,7 +949,7 @@ fn x_range(cs: &ConstraintSet, i: usize, f: &Fold) -> (f64, EdgeTag, EdgeTag) {
 /// vertices merged, the cycle closed).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn put_small(cs: &ConstraintSet, f: &Fold, sm: &small::Small, l: usize, out: &mut Out<'_>, i: usize, slot: usize) {
+fn put_small(sm: &small::Small, l: usize, out: &mut Out<'_>, slot: usize) {
     let poly = match out {
         Out::MaxX(x) => {
             x[slot] = sm.xb[l];
@@ -956,32 +960,8 @@ fn put_small(cs: &ConstraintSet, f: &Fold, sm: &small::Small, l: usize, out: &mu
             &mut polygons[slot]
         }
     };
-    let m = cs.m();
-    let alpha = &cs.alpha[i * m..(i + 1) * m];
-    let (_, xlo_tag, xhi_tag) = x_range(cs, i, f);
-    // The edge of a line of the upper (`up`) or lower chain from row `k`
-    // (`LineTag::row` as `finish` tags it); a second line the chain does not
-    // have is never named.
-    // Each candidate's edge as one word, `LineTag`'s (`2 row` for the upper
-    // side, `2 row + 1` for the lower) or `XMIN`: a table of words, not of
-    // `EdgeTag`s, which the stores that build it could not forward to its
-    // 16-byte loads. The line of row `k` of the upper (`up`) or lower chain
-    // is tagged as `finish` tags it; a second line the chain does not have
-    // is never named.
-    const XMIN: u64 = u64::MAX;
-    let line = |k: i64, up: bool| {
-        let pos = alpha.get(k as usize).is_some_and(|&a| a > 0.0);
-        ((k as u64) << 1) | u64::from(pos != up)
-    };
-    let word = |t: EdgeTag| match t {
-        EdgeTag::Row { row, side } => ((row as u64) << 1) | u64::from(side == Side::Lower),
-        _ => XMIN,
-    };
-    let [u1, u2, l1, l2] = [0, 1, 2, 3].map(|c| sm.rows[c][l]);
-    let words = [line(u1, true), line(u2, true), line(l1, false), line(l2, false), word(xlo_tag), word(xhi_tag)];
-    const _: () = assert!(small::CODE_XLO == 4 && small::CODE_XHI == 5);
-    let edge = |w: u64| {
-        if w == XMIN {
+    let edge = |w: i64| {
+        if w == small::XMIN {
             EdgeTag::XMin
         } else {
             EdgeTag::Row { row: (w >> 1) as usize, side: if w & 1 == 0 { Side::Upper } else { Side::Lower } }
@@ -993,28 +973,18 @@ fn put_small(cs: &ConstraintSet, f: &Fold, sm: &small::Small, l: usize, out: &mu
     poly.edges.reserve(small::SLOTS);
     let vs = &mut poly.vertices.spare_capacity_mut()[..small::SLOTS];
     let es = &mut poly.edges.spare_capacity_mut()[..small::SLOTS];
-    // Without a branch per candidate: each writes its vertex at the next
-    // free entry (kept only if `keep`) and its edge there or, if it merges,
-    // over the last vertex's edge.
-    let mut n = 0;
+    // Without a branch per candidate: each goes to its place, a candidate
+    // that is no vertex to the last entry, before any vertex there.
     for j in 0..small::SLOTS {
-        let keep = usize::from((sm.keep[j] >> l) & 1);
-        let merge = usize::from((sm.merge[j] >> l) & 1);
-        vs[n].write([sm.u[j][l], sm.x[j][l]]);
-        es[n - merge].write(edge(words[sm.code[j][l] as usize]));
-        n += keep;
+        let at = sm.at[j][l] as usize;
+        vs[at].write([sm.u[j][l], sm.x[j][l]]);
+        es[at].write(edge(sm.word[j][l]));
     }
-    // SAFETY: both were empty; entries 0..n were written (entry k when the
-    // k-th kept candidate was, its edge possibly again by a merge since),
-    // all within the reserved capacity.
+    // SAFETY: both were empty; the n vertices went to entries 0..n, each
+    // with its edge, within the reserved capacity.
     unsafe {
-        poly.vertices.set_len(n);
-        poly.edges.set_len(n);
-    }
-    let (v, e) = (&mut poly.vertices, &mut poly.edges);
-    while v.len() > 1 && super::polygon::same(v[v.len() - 1], v[0]) {
-        v.pop();
-        e.pop();
+        poly.vertices.set_len(sm.n[l] as usize);
+        poly.edges.set_len(sm.n[l] as usize);
     }
     poly.unbounded = false;
 }

@@ -41,42 +41,43 @@ use std::arch::x86_64::*;
 /// breakpoint.
 pub(in crate::space) const SLOTS: usize = 6;
 
-/// Edge codes of the candidates: the upper chain's first and second kept
-/// line (row order), the lower chain's, the x_lo bound, the x_hi bound.
-pub(in crate::space) const CODE_XLO: i64 = 4;
-pub(in crate::space) const CODE_XHI: i64 = 5;
-
 /// What the small finish gives, per lane.
 pub(in crate::space) struct Small {
     /// Lanes finished here; the others take the scalar finish.
     pub(in crate::space) done: u8,
     /// The polygon's largest x (the MVC squared, eq. 14).
     pub(in crate::space) xb: [f64; L],
-    /// Rows of the kept lines: upper first, upper second, lower first,
-    /// lower second (second: where the chain has two), then lane.
-    pub(in crate::space) rows: [[i64; L]; 4],
     /// Candidate vertices `[u, x]` by slot, then lane (`VERTS` only).
     pub(in crate::space) u: [[f64; L]; SLOTS],
     pub(in crate::space) x: [[f64; L]; SLOTS],
-    /// The edge code of each candidate.
-    pub(in crate::space) code: [[i64; L]; SLOTS],
-    /// Per slot, the lanes where the candidate is a new vertex, and those
-    /// where it merges into the last one (which takes its edge).
-    pub(in crate::space) keep: [u8; SLOTS],
-    pub(in crate::space) merge: [u8; SLOTS],
+    /// The edge leaving each candidate, as a word: `LineTag`'s (`2 row`
+    /// for a row's upper side, `2 row + 1` for its lower) or [`XMIN`]. For
+    /// a candidate followed by a run of merges, the last one's edge.
+    pub(in crate::space) word: [[i64; L]; SLOTS],
+    /// Where each candidate goes in the polygon: its vertex index if it is
+    /// one, else the last entry (written over, or past the end).
+    pub(in crate::space) at: [[i64; L]; SLOTS],
+    /// The polygon's number of vertices.
+    pub(in crate::space) n: [i64; L],
+    /// `l * m` in lane `l`: where each lane's point starts in the set.
+    lane_m: [i64; L],
 }
 
+/// The word of the x = 0 axis's edge ([`Small::word`]).
+pub(in crate::space) const XMIN: i64 = -1;
+
 impl Small {
-    pub(in crate::space) fn new() -> Small {
+    /// Scratch for the blocks of a set of `m` rows.
+    pub(in crate::space) fn new(m: usize) -> Small {
         Small {
             done: 0,
             xb: [0.0; L],
-            rows: [[0; L]; 4],
             u: [[0.0; L]; SLOTS],
             x: [[0.0; L]; SLOTS],
-            code: [[0; L]; SLOTS],
-            keep: [0; SLOTS],
-            merge: [0; SLOTS],
+            word: [[0; L]; SLOTS],
+            at: [[0; L]; SLOTS],
+            n: [0; L],
+            lane_m: std::array::from_fn(|l| (l * m) as i64),
         }
     }
 }
@@ -225,9 +226,17 @@ unsafe fn same(au: __m512d, ax: __m512d, bu: __m512d, bx: __m512d) -> __mmask8 {
 ///
 /// # Safety
 /// The CPU must have AVX-512F and CD; `lines` are the tables `blk` was computed
-/// with (`8 m` entries each, `m` rows).
+/// with (`8 m` entries each, `m` rows), for points `i0 .. i0 + lanes` of
+/// the set whose `alpha` and `beta` are given; `out` was made for `m` rows.
 #[target_feature(enable = "avx512f,avx512cd")]
-pub(in crate::space) unsafe fn small<const VERTS: bool>(blk: &Block, lines: &Lines<'_>, lanes: usize, out: &mut Small) {
+pub(in crate::space) unsafe fn small<const VERTS: bool>(
+    blk: &Block,
+    lines: &Lines<'_>,
+    set: (&[f64], &[f64]),
+    i0: usize,
+    lanes: usize,
+    out: &mut Small,
+) {
     let zero = _mm512_setzero_pd();
     let live: __mmask8 = ((1u32 << lanes) - 1) as u8;
     let xb = _mm512_loadu_pd(blk.xb.as_ptr());
@@ -259,9 +268,6 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(blk: &Block, lines: &Lin
     out.done = 0;
     if ok == 0 {
         return;
-    }
-    for (r, k) in out.rows.iter_mut().zip([ku1, ku2, kl1, kl2]) {
-        _mm512_storeu_epi64(r.as_mut_ptr(), k);
     }
     let idx = [iu1, iu2, il1, il2];
     let gather = |m: __mmask8, k: usize, t: &[f64]| _mm512_mask_i64gather_pd::<8>(zero, m, idx[k], t.as_ptr());
@@ -328,11 +334,35 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(blk: &Block, lines: &Lin
         return;
     }
 
-    // `assemble`, slot by slot.
-    let half = _mm512_set1_pd(0.5);
-    let code = |base: i64, second: __mmask8| {
-        _mm512_mask_blend_epi64(second, _mm512_set1_epi64(base), _mm512_set1_epi64(base + 1))
+    // The edges' words: a line's row and side as `finish` tags it (the
+    // upper chain's line of row k lies on the row's upper side where
+    // alpha > 0, the lower chain's where alpha <= 0), the x bounds' as
+    // `x_range` does (x_lo's on the lower side where beta > 0, x_hi's on
+    // the upper).
+    let (alpha, beta) = set;
+    let one = _mm512_set1_epi64(1);
+    let base = _mm512_add_epi64(_mm512_set1_epi64(out.lane_m[1] * i0 as i64), _mm512_loadu_epi64(out.lane_m.as_ptr()));
+    let at_row = |m: __mmask8, k: __m512i, t: &[f64]| {
+        _mm512_mask_i64gather_pd::<8>(zero, m, _mm512_add_epi64(base, k), t.as_ptr())
     };
+    let positive = |v: __m512d| _mm512_cmp_pd_mask::<_CMP_GT_OQ>(v, zero);
+    let word = |k: __m512i, lower: __mmask8| {
+        let w = _mm512_slli_epi64::<1>(k);
+        _mm512_mask_or_epi64(w, lower, w, one)
+    };
+    let wu1 = word(ku1, !positive(at_row(ok, ku1, alpha)));
+    let wu2 = word(ku2, !positive(at_row(two_u, ku2, alpha)));
+    let wl1 = word(kl1, positive(at_row(ok, kl1, alpha)));
+    let wl2 = word(kl2, positive(at_row(two_l, kl2, alpha)));
+    let (klo, khi) = (_mm512_loadu_epi64(blk.klo.as_ptr()), _mm512_loadu_epi64(blk.khi.as_ptr()));
+    let above = ok & positive(xb);
+    let w_xlo = _mm512_mask_mov_epi64(_mm512_set1_epi64(XMIN), above, word(klo, positive(at_row(above, klo, beta))));
+    let w_xhi = word(khi, !positive(at_row(ok, khi, beta)));
+    let w_up = |second: __mmask8| _mm512_mask_blend_epi64(second, wu1, wu2);
+    let w_low = |second: __mmask8| _mm512_mask_blend_epi64(second, wl1, wl2);
+
+    // `assemble`, slot by slot: (u, x, edge word, put at all).
+    let half = _mm512_set1_pd(0.5);
     let mut slots = [(zero, zero, _mm512_setzero_si512(), 0 as __mmask8); SLOTS];
     // Bottom.
     let ku = up.right_of(xa);
@@ -341,16 +371,12 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(blk: &Block, lines: &Lin
     let (_, _, ku_id) = up.line(ku);
     let two_bottom = _mm512_cmp_pd_mask::<_CMP_LE_OQ>(xa, x0) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(uu, ul);
     let mid_u = _mm512_mul_pd(half, _mm512_add_pd(ul, uu));
-    slots[0] = (
-        _mm512_mask_blend_pd(two_bottom, mid_u, ul),
-        xa,
-        _mm512_mask_blend_epi64(two_bottom, code(0, ku_id), _mm512_set1_epi64(CODE_XLO)),
-        ok,
-    );
-    slots[1] = (uu, xa, code(0, ku_id), two_bottom);
+    slots[0] =
+        (_mm512_mask_blend_pd(two_bottom, mid_u, ul), xa, _mm512_mask_blend_epi64(two_bottom, w_up(ku_id), w_xlo), ok);
+    slots[1] = (uu, xa, w_up(ku_id), two_bottom);
     // The upper chain's breakpoint, going up the right side.
     let right = vu & !ku & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(up.brk, xr) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(up.brk, xa);
-    slots[2] = (up.at(0xff, up.brk), up.brk, code(0, up.second_second), right);
+    slots[2] = (up.at(0xff, up.brk), up.brk, w_up(up.second_second), right);
     // Top.
     let kl = low.left_of(xr);
     let ul = neg(low.at(kl, xr));
@@ -358,29 +384,48 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(blk: &Block, lines: &Lin
     let (_, _, kl_id) = low.line(kl);
     let two_top = _mm512_cmp_pd_mask::<_CMP_GE_OQ>(xr, x1) & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(uu, ul);
     let mid_u = _mm512_mul_pd(half, _mm512_add_pd(ul, uu));
-    slots[3] = (
-        _mm512_mask_blend_pd(two_top, mid_u, uu),
-        xr,
-        _mm512_mask_blend_epi64(two_top, code(2, kl_id), _mm512_set1_epi64(CODE_XHI)),
-        ok,
-    );
-    slots[4] = (ul, xr, code(2, kl_id), two_top);
+    slots[3] =
+        (_mm512_mask_blend_pd(two_top, mid_u, uu), xr, _mm512_mask_blend_epi64(two_top, w_low(kl_id), w_xhi), ok);
+    slots[4] = (ul, xr, w_low(kl_id), two_top);
     // The lower chain's breakpoint, going down the left side.
     let left = kl & _mm512_cmp_pd_mask::<_CMP_GT_OQ>(low.brk, xa) & _mm512_cmp_pd_mask::<_CMP_LT_OQ>(low.brk, xr);
-    slots[5] = (neg(low.at(0, low.brk)), low.brk, code(2, low.first_second), left);
+    slots[5] = (neg(low.at(0, low.brk)), low.brk, w_low(low.first_second), left);
+
     // The runs of equal vertices: a candidate equal to the last vertex put
-    // merges into it.
-    let (mut lu, mut lx, mut have) = (zero, zero, 0 as __mmask8);
-    for (j, &(u, x, c, valid)) in slots.iter().enumerate() {
-        let merge = valid & have & same(lu, lx, u, x);
-        let keep = valid & !merge;
-        lu = _mm512_mask_mov_pd(lu, keep, u);
-        lx = _mm512_mask_mov_pd(lx, keep, x);
-        have |= keep;
-        out.keep[j] = keep;
-        out.merge[j] = merge;
+    // merges into it (`put`), which then leaves by the candidate's edge.
+    let (mut lu, mut lx, mut pu, mut px) = (zero, zero, zero, zero);
+    let (mut have, mut count) = (0 as __mmask8, _mm512_setzero_si512());
+    let (mut keep, mut merge, mut at) = ([0 as __mmask8; SLOTS], [0 as __mmask8; SLOTS], [count; SLOTS]);
+    for (j, &(u, x, _, valid)) in slots.iter().enumerate() {
+        merge[j] = valid & have & same(lu, lx, u, x);
+        keep[j] = valid & !merge[j];
+        at[j] = count;
+        count = _mm512_mask_add_epi64(count, keep[j], count, one);
+        (pu, px) = (_mm512_mask_mov_pd(pu, keep[j], lu), _mm512_mask_mov_pd(px, keep[j], lx));
+        (lu, lx) = (_mm512_mask_mov_pd(lu, keep[j], u), _mm512_mask_mov_pd(lx, keep[j], x));
+        have |= keep[j];
         _mm512_storeu_pd(out.u[j].as_mut_ptr(), u);
         _mm512_storeu_pd(out.x[j].as_mut_ptr(), x);
-        _mm512_storeu_epi64(out.code[j].as_mut_ptr(), c);
     }
+    // Each vertex's edge: that of the last merge of its run (right to left,
+    // the first merge met since the last vertex), else its own.
+    let (mut pending, mut pending_w) = (0 as __mmask8, _mm512_setzero_si512());
+    let last = _mm512_set1_epi64(SLOTS as i64 - 1);
+    for j in (0..SLOTS).rev() {
+        let w = slots[j].2;
+        let first = merge[j] & !pending;
+        pending_w = _mm512_mask_mov_epi64(pending_w, first, w);
+        pending |= first;
+        _mm512_storeu_epi64(out.word[j].as_mut_ptr(), _mm512_mask_blend_epi64(keep[j] & pending, w, pending_w));
+        pending &= !keep[j];
+        _mm512_storeu_epi64(out.at[j].as_mut_ptr(), _mm512_mask_blend_epi64(keep[j], last, at[j]));
+    }
+    // The cycle closes: a last vertex equal to the first is dropped. Two
+    // such (non-transitive `same`, at rounding level) are left to the
+    // scalar finish.
+    let (fu, fx) = (slots[0].0, slots[0].1);
+    let more = |k: i64| _mm512_cmpgt_epi64_mask(count, _mm512_set1_epi64(k));
+    let drop = more(1) & same(lu, lx, fu, fx);
+    out.done = ok & !(drop & more(2) & same(pu, px, fu, fx));
+    _mm512_storeu_epi64(out.n.as_mut_ptr(), _mm512_mask_sub_epi64(count, drop, count, one));
 }
