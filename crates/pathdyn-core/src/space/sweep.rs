@@ -4,7 +4,7 @@
 //! The row-by-row builder ([`PolygonBuilder::build`]) reads each row, tests
 //! its kind and turns it into bounds one at a time; that reading costs more
 //! than the rest of the polygon. Here the rows are read four (AVX2) or
-//! eight (AVX-512F) at a time, with no branch per row; the kernel is
+//! eight (AVX-512F and CD) at a time, with no branch per row; the kernel is
 //! chosen at run time ([`SweepKernel`]), and other CPUs run the row-by-row
 //! builder at each point, which gives the same result:
 //!
@@ -22,8 +22,11 @@
 //! both ends stays above it over the whole interval), into a bit mask. The
 //! AVX-512 kernel turns the loop around: it takes eight points at once, one
 //! per lane, and runs over their rows, so that the fold and the prunes are
-//! running minima (no reduction across a register). The few lines left go
-//! through the row-by-row builder's own envelope, range and vertex code.
+//! running minima (no reduction across a register). Where each chain keeps
+//! one or two lines (most points), the envelopes, the x range and the
+//! vertices are computed for the eight points at once too (`small.rs`);
+//! the other points' few lines go through the row-by-row builder's own
+//! envelope, range and vertex code.
 //!
 //! The arithmetic of every bound, line and value is the row-by-row
 //! builder's, operation for operation (no fused multiply-add), and the lines
@@ -623,9 +626,10 @@ pub enum SweepKernel {
     Portable,
     /// x86-64 AVX2: rows read four at a time, lines pruned into bit masks.
     Avx2,
-    /// x86-64 AVX-512F: eight points at once, one per lane, fold and prunes
-    /// as running minima over the rows; sets of more than 64 rows run the
-    /// AVX2 kernel.
+    /// x86-64 AVX-512F and CD: eight points at once, one per lane, fold and
+    /// prunes as running minima over the rows, and for the points whose
+    /// chains keep at most two lines each, the envelopes, range and
+    /// vertices too; sets of more than 64 rows run the AVX2 kernel.
     Avx512,
 }
 
@@ -754,8 +758,8 @@ fn run(
                 let blk = unsafe { avx512::block(rows, m, i, lanes, tables) };
                 let lines = small::Lines { pu: &t.pu, qu: &t.qu, pl: &t.pl, ql: &t.ql };
                 let set = (&cs.alpha[..], &cs.beta[..]);
-                // SAFETY: AVX-512F was detected; `lines` are the tables the
-                // block was just computed with.
+                // SAFETY: AVX-512F and CD were detected; `lines` are the
+                // tables the block was just computed with, for these points.
                 unsafe {
                     match out {
                         Out::Polygons { .. } => small::small::<true>(&blk, &lines, set, i, lanes, &mut sm),

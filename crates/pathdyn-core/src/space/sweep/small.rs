@@ -59,6 +59,10 @@ pub(in crate::space) struct Small {
     pub(in crate::space) at: [[i64; L]; SLOTS],
     /// The polygon's number of vertices.
     pub(in crate::space) n: [i64; L],
+    /// Lanes where equal candidates merged, and where the last vertex
+    /// closed the cycle onto the first (for the tests).
+    pub(in crate::space) merged: u8,
+    pub(in crate::space) closed: u8,
     /// `l * m` in lane `l`: where each lane's point starts in the set.
     lane_m: [i64; L],
 }
@@ -77,6 +81,8 @@ impl Small {
             word: [[0; L]; SLOTS],
             at: [[0; L]; SLOTS],
             n: [0; L],
+            merged: 0,
+            closed: 0,
             lane_m: std::array::from_fn(|l| (l * m) as i64),
         }
     }
@@ -427,5 +433,157 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(
     let more = |k: i64| _mm512_cmpgt_epi64_mask(count, _mm512_set1_epi64(k));
     let drop = more(1) & same(lu, lx, fu, fx);
     out.done = ok & !(drop & more(2) & same(pu, px, fu, fx));
+    out.merged = merge.iter().fold(0, |a, &m| a | m) & out.done;
+    out.closed = drop & out.done;
     _mm512_storeu_epi64(out.n.as_mut_ptr(), _mm512_mask_sub_epi64(count, drop, count, one));
+}
+
+#[cfg(test)]
+mod tests {
+    //! The small finish on sets built to make its rare steps happen: lines
+    //! of small dyadic coefficients, so that slopes tie, lines are parallel
+    //! or the same, breakpoints fall exactly on the x bounds and on each
+    //! other, and polygons pinch to segments and points. Every point's
+    //! polygon and MVC from the whole-set sweep must be the row-by-row
+    //! builder's, bit for bit; and the finish itself must have been taken,
+    //! with merged vertices and closed cycles among its points.
+
+    use super::super::avx512::{block, Tables, L};
+    use super::{small, Lines, Small};
+    use crate::space::constraints::{ConstraintSet, Limit, RowTag};
+    use crate::space::polygon::{Polygon, PolygonBuilder};
+
+    /// SplitMix64, as the integration tests' generator.
+    struct Rng(u64);
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+            z ^ (z >> 31)
+        }
+        fn pick(&mut self, from: &[f64]) -> f64 {
+            from[(self.next() % from.len() as u64) as usize]
+        }
+    }
+
+    /// A row: alpha, beta, gamma, lo, hi.
+    type Row = (f64, f64, f64, f64, f64);
+
+    /// A set of `n` points, `m` rows: lines of small coefficients, dyadic
+    /// (`decimal` false: ties are exact) or multiples of 0.1 (rounding
+    /// turns ties into near-ties, vertices within `VERTEX_MERGE_REL`), and x
+    /// bounds from a few values (a lower bound above 0 at some points).
+    fn small_set(rng: &mut Rng, n: usize, m: usize, decimal: bool) -> ConstraintSet {
+        let mut cs = ConstraintSet::new((0..n).map(|i| i as f64).collect());
+        let x_rows = 1 + (rng.next() % 2) as usize;
+        let inf = f64::INFINITY;
+        let [alphas, betas, gammas, widths, xs]: [&[f64]; 5] = if decimal {
+            [
+                &[1.0, -1.0, 0.3, -0.7, 3.0],
+                &[-0.3, -0.1, 0.0, 0.1, 0.2, 0.3, 0.6],
+                &[-0.1, 0.0, 0.1, 0.3],
+                &[0.0, 0.1, 0.2, 0.3, 0.6, inf],
+                &[0.1, 0.3, 0.6, 0.9],
+            ]
+        } else {
+            [
+                &[1.0, -1.0, 2.0, -0.5],
+                &[-2.0, -1.0, -0.5, 0.0, 0.5, 1.0, 2.0],
+                &[-1.0, -0.5, 0.0, 0.5, 1.0],
+                &[0.0, 0.5, 1.0, 2.0, inf],
+                &[0.0, 0.5, 1.0, 2.0, 4.0],
+            ]
+        };
+        let rows: Vec<Vec<Row>> = (0..m)
+            .map(|k| {
+                (0..n)
+                    .map(|_| {
+                        if k < x_rows {
+                            // lo <= beta x <= hi.
+                            let b = rng.pick(&[1.0, 2.0, 0.5]);
+                            let lo = rng.pick(&[f64::NEG_INFINITY, 0.0, xs[0], xs[1]]);
+                            (0.0, b, 0.0, lo, lo.max(0.0) + rng.pick(xs))
+                        } else {
+                            let c = rng.pick(gammas);
+                            (rng.pick(alphas), rng.pick(betas), c, c - rng.pick(widths), c + rng.pick(widths))
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        for (k, r) in rows.iter().enumerate() {
+            cs.push_row(RowTag { joint: Some(k), limit: Limit::Torque }, |i| r[i]);
+        }
+        cs
+    }
+
+    #[test]
+    fn small_finish_gives_the_row_by_row_polygons_where_lines_tie_and_polygons_pinch() {
+        if !(is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512cd")) {
+            eprintln!("no AVX-512F/CD here: the small finish does not run");
+            return;
+        }
+        let mut rng = Rng(7);
+        let (mut done, mut points, mut merged, mut closed, mut pinched) = (0, 0, 0, 0, 0);
+        for case in 0..3000 {
+            let (n, m) = (1 + (rng.next() % 40) as usize, 2 + case % 5);
+            let cs = small_set(&mut rng, n, m, case % 2 == 1);
+            // The sweep against the row-by-row builder, up to the first
+            // failing point.
+            let mut b = PolygonBuilder::new();
+            let (mut polys, mut xs, mut mvc) = (vec![Polygon::default(); n], vec![f64::NAN; n], vec![f64::NAN; n]);
+            let got = (b.build_set(&cs, &mut polys, &mut xs), b.max_x_set(&cs, &mut mvc));
+            let mut want = Polygon::default();
+            let mut first_err = None;
+            for i in 0..n {
+                match b.build(&cs.rows(i), &mut want) {
+                    Ok(x) => {
+                        assert_eq!(polys[i], want, "case {case}, point {i}");
+                        assert_eq!(xs[i].to_bits(), x.to_bits(), "case {case}, point {i}");
+                        assert_eq!(mvc[i].to_bits(), x.to_bits(), "case {case}, point {i}");
+                        pinched += usize::from(want.vertices.len() <= 2);
+                    }
+                    Err(e) => {
+                        first_err = Some((i, e));
+                        break;
+                    }
+                }
+            }
+            match first_err {
+                None => assert_eq!(got, (Ok(()), Ok(())), "case {case}"),
+                Some(e) => assert_eq!(got, (Err(e.clone()), Err(e)), "case {case}"),
+            }
+            // The finish itself, block by block: how often it ran, merged
+            // a run of equal vertices, dropped a vertex closing the cycle.
+            let (mut pu, mut qu, mut pl, mut ql) =
+                (vec![0.0; L * m], vec![0.0; L * m], vec![0.0; L * m], vec![0.0; L * m]);
+            let (mut vals, mut lines) = (vec![0.0; 4 * L * m], vec![[0u8; 2]; m]);
+            let mut sm = Small::new(m);
+            for i0 in (0..n).step_by(L) {
+                let lanes = (n - i0).min(L);
+                let t =
+                    Tables { pu: &mut pu, qu: &mut qu, pl: &mut pl, ql: &mut ql, vals: &mut vals, lines: &mut lines };
+                let rows = [&cs.alpha[..], &cs.beta, &cs.gamma, &cs.lo, &cs.hi];
+                // SAFETY: AVX-512F/CD detected above; the tables hold 8 m
+                // entries (32 m, m), the rows the whole set.
+                unsafe {
+                    let blk = block(rows, m, i0, lanes, t);
+                    let l = Lines { pu: &pu, qu: &qu, pl: &pl, ql: &ql };
+                    small::<true>(&blk, &l, (&cs.alpha, &cs.beta), i0, lanes, &mut sm);
+                }
+                done += sm.done.count_ones();
+                merged += sm.merged.count_ones();
+                closed += sm.closed.count_ones();
+            }
+            points += n;
+        }
+        eprintln!(
+            "{points} points: {done} by the small finish, {merged} with merged vertices, {closed} closing \
+             onto the first, {pinched} polygons of one or two vertices"
+        );
+        assert!(done * 3 > points as u32, "{done} of {points} points took the small finish");
+        assert!(merged > 100 && closed > 10 && pinched > 100, "{merged} merged, {closed} closed, {pinched} pinched");
+    }
 }
