@@ -438,6 +438,12 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(
     _mm512_storeu_epi64(out.n.as_mut_ptr(), _mm512_mask_sub_epi64(count, drop, count, one));
 }
 
+/// The integration tests' generator (tests/support/rng.rs), shared.
+#[cfg(test)]
+#[allow(dead_code)]
+#[path = "../../../tests/support/rng.rs"]
+mod test_rng;
+
 #[cfg(test)]
 mod tests {
     //! The small finish on sets built to make its rare steps happen: lines
@@ -453,19 +459,11 @@ mod tests {
     use crate::space::constraints::{ConstraintSet, Limit, RowTag};
     use crate::space::polygon::{Polygon, PolygonBuilder};
 
-    /// SplitMix64, as the integration tests' generator.
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-            z ^ (z >> 31)
-        }
-        fn pick(&mut self, from: &[f64]) -> f64 {
-            from[(self.next() % from.len() as u64) as usize]
-        }
+    use super::test_rng::SplitMix64 as Rng;
+
+    /// One of `from`, uniformly.
+    fn pick(rng: &mut Rng, from: &[f64]) -> f64 {
+        from[rng.below(from.len())]
     }
 
     /// A row: alpha, beta, gamma, lo, hi.
@@ -477,7 +475,7 @@ mod tests {
     /// bounds from a few values (a lower bound above 0 at some points).
     fn small_set(rng: &mut Rng, n: usize, m: usize, decimal: bool) -> ConstraintSet {
         let mut cs = ConstraintSet::new((0..n).map(|i| i as f64).collect());
-        let x_rows = 1 + (rng.next() % 2) as usize;
+        let x_rows = 1 + rng.below(2);
         let inf = f64::INFINITY;
         let [alphas, betas, gammas, widths, xs]: [&[f64]; 5] = if decimal {
             [
@@ -502,12 +500,12 @@ mod tests {
                     .map(|_| {
                         if k < x_rows {
                             // lo <= beta x <= hi.
-                            let b = rng.pick(&[1.0, 2.0, 0.5]);
-                            let lo = rng.pick(&[f64::NEG_INFINITY, 0.0, xs[0], xs[1]]);
-                            (0.0, b, 0.0, lo, lo.max(0.0) + rng.pick(xs))
+                            let b = pick(rng, &[1.0, 2.0, 0.5]);
+                            let lo = pick(rng, &[f64::NEG_INFINITY, 0.0, xs[0], xs[1]]);
+                            (0.0, b, 0.0, lo, lo.max(0.0) + pick(rng, xs))
                         } else {
-                            let c = rng.pick(gammas);
-                            (rng.pick(alphas), rng.pick(betas), c, c - rng.pick(widths), c + rng.pick(widths))
+                            let c = pick(rng, gammas);
+                            (pick(rng, alphas), pick(rng, betas), c, c - pick(rng, widths), c + pick(rng, widths))
                         }
                     })
                     .collect()
@@ -528,7 +526,7 @@ mod tests {
         let mut rng = Rng(7);
         let (mut done, mut points, mut merged, mut closed, mut pinched) = (0, 0, 0, 0, 0);
         for case in 0..3000 {
-            let (n, m) = (1 + (rng.next() % 40) as usize, 2 + case % 5);
+            let (n, m) = (1 + rng.below(40), 2 + case % 5);
             let cs = small_set(&mut rng, n, m, case % 2 == 1);
             // The sweep against the row-by-row builder, up to the first
             // failing point.
