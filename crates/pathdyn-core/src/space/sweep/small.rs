@@ -65,6 +65,8 @@ pub(in crate::space) struct Small {
     pub(in crate::space) closed: u8,
     /// `l * m` in lane `l`: where each lane's point starts in the set.
     lane_m: [i64; L],
+    /// Rows per point.
+    m: usize,
 }
 
 /// The word of the x = 0 axis's edge ([`Small::word`]).
@@ -84,6 +86,7 @@ impl Small {
             merged: 0,
             closed: 0,
             lane_m: std::array::from_fn(|l| (l * m) as i64),
+            m,
         }
     }
 }
@@ -347,7 +350,8 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(
     // the upper).
     let (alpha, beta) = set;
     let one = _mm512_set1_epi64(1);
-    let base = _mm512_add_epi64(_mm512_set1_epi64(out.lane_m[1] * i0 as i64), _mm512_loadu_epi64(out.lane_m.as_ptr()));
+    let first_row = (i0 * out.m) as i64;
+    let base = _mm512_add_epi64(_mm512_set1_epi64(first_row), _mm512_loadu_epi64(out.lane_m.as_ptr()));
     let at_row = |m: __mmask8, k: __m512i, t: &[f64]| {
         _mm512_mask_i64gather_pd::<8>(zero, m, _mm512_add_epi64(base, k), t.as_ptr())
     };
