@@ -1,7 +1,7 @@
 //! The AVX-512 kernel's finish for small chains: eight points at once, one
 //! per lane, for the points whose pruned chains hold one or two lines each
-//! (most points of a real set: the speed limits fold x into a short range,
-//! over which few lines can bound u).
+//! (78 % of the synthetic benchmark's points, 57 % of the Panda path's: the
+//! speed limits fold x into a short range, over which few lines bound u).
 //!
 //! The scalar finish (`finish` in `sweep.rs`) runs the row-by-row builder's
 //! envelope (`lower_envelope`, `clip_envelope`), range (`range`,
@@ -28,8 +28,9 @@
 //! in the same order (no fused multiply-add), so a lane finished here gives
 //! the scalar finish's bits; the sweep tests compare both against the
 //! row-by-row builder bit for bit. A lane whose polygon is degenerate
-//! (`x_hi = x_lo`, a range of one point, an empty polygon) or whose x range
-//! is unbounded is left to the scalar finish, which also names an empty
+//! (`x_hi = x_lo`, a range of one point, an empty polygon), whose x range
+//! is unbounded, or whose cycle would close over two vertices (`same` is
+//! not transitive) is left to the scalar finish, which also names an empty
 //! polygon's clash.
 
 use super::avx512::{Block, L};
