@@ -815,7 +815,7 @@ impl PolygonBuilder {
 
 /// Two vertices within [`VERTEX_MERGE_REL`] of each other in both
 /// coordinates.
-pub(super) fn same(a: [f64; 2], b: [f64; 2]) -> bool {
+fn same(a: [f64; 2], b: [f64; 2]) -> bool {
     (a[0] - b[0]).abs() <= VERTEX_MERGE_REL * (1.0 + a[0].abs())
         && (a[1] - b[1]).abs() <= VERTEX_MERGE_REL * (1.0 + a[1].abs())
 }

@@ -888,9 +888,18 @@ fn finish(
     slot: usize,
 ) -> Result<(), PolygonError> {
     let m = cs.m();
-    let xhi = f.xhi;
-    let alpha = &cs.alpha[i * m..(i + 1) * m];
-    let (xlo, xlo_tag, xhi_tag) = x_range(cs, i, &f);
+    let Fold { xhi, khi, xb, klo } = f;
+    let (alpha, beta) = (&cs.alpha[i * m..(i + 1) * m], &cs.beta[i * m..(i + 1) * m]);
+    let (xlo, xlo_tag) = if xb > 0.0 {
+        (xb, EdgeTag::Row { row: klo, side: if beta[klo] > 0.0 { Side::Lower } else { Side::Upper } })
+    } else {
+        (0.0, EdgeTag::XMin)
+    };
+    let xhi_tag = if khi == usize::MAX {
+        EdgeTag::Clip
+    } else {
+        EdgeTag::Row { row: khi, side: if beta[khi] > 0.0 { Side::Upper } else { Side::Lower } }
+    };
     let side = |k: usize, up: bool| LineTag::row(k, (alpha[k] > 0.0) == up);
     let u_box = b.u_box;
     for (c, (p, q, lines, is_up)) in
@@ -926,26 +935,6 @@ fn finish(
         }
     }
     Ok(())
-}
-
-/// A point's x range from its fold: `x_lo` (the folded lower bound where
-/// positive, else 0) and the edges at `x_lo` and `x_hi`.
-#[inline(always)]
-fn x_range(cs: &ConstraintSet, i: usize, f: &Fold) -> (f64, EdgeTag, EdgeTag) {
-    let m = cs.m();
-    let beta = &cs.beta[i * m..(i + 1) * m];
-    let Fold { khi, xb, klo, .. } = *f;
-    let (xlo, xlo_tag) = if xb > 0.0 {
-        (xb, EdgeTag::Row { row: klo, side: if beta[klo] > 0.0 { Side::Lower } else { Side::Upper } })
-    } else {
-        (0.0, EdgeTag::XMin)
-    };
-    let xhi_tag = if khi == usize::MAX {
-        EdgeTag::Clip
-    } else {
-        EdgeTag::Row { row: khi, side: if beta[khi] > 0.0 { Side::Upper } else { Side::Lower } }
-    };
-    (xlo, xlo_tag, xhi_tag)
 }
 
 /// A point the small finish did (`small.rs`): its MVC, and its vertices and

@@ -347,7 +347,7 @@ pub(in crate::space) unsafe fn small<const VERTS: bool>(
     // The edges' words: a line's row and side as `finish` tags it (the
     // upper chain's line of row k lies on the row's upper side where
     // alpha > 0, the lower chain's where alpha <= 0), the x bounds' as
-    // `x_range` does (x_lo's on the lower side where beta > 0, x_hi's on
+    // `finish` does (x_lo's on the lower side where beta > 0, x_hi's on
     // the upper).
     let (alpha, beta) = set;
     let one = _mm512_set1_epi64(1);
