@@ -388,8 +388,9 @@ mod avx512 {
         pub(super) lines: &'t mut [[u8; 2]],
     }
 
+    /// `-v`, by the sign bit (also the small finish's, `small.rs`).
     #[inline(always)]
-    unsafe fn neg(v: __m512d) -> __m512d {
+    pub(super) unsafe fn neg(v: __m512d) -> __m512d {
         _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(v), _mm512_set1_epi64(i64::MIN)))
     }
 

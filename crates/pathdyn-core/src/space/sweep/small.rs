@@ -33,7 +33,7 @@
 //! not transitive) is left to the scalar finish, which also names an empty
 //! polygon's clash.
 
-use super::avx512::{Block, L};
+use super::avx512::{neg, Block, L};
 use crate::space::polygon::{SLOPE_REL, VERTEX_MERGE_REL};
 use std::arch::x86_64::*;
 
@@ -132,8 +132,7 @@ impl Chain {
     /// `Line::at(x)` of the segment `second` names: `p + q x`.
     #[inline(always)]
     unsafe fn at(&self, second: __mmask8, x: __m512d) -> __m512d {
-        let p = _mm512_mask_blend_pd(second, self.p0, self.p1);
-        let q = _mm512_mask_blend_pd(second, self.q0, self.q1);
+        let (p, q, _) = self.line(second);
         _mm512_add_pd(p, _mm512_mul_pd(q, x))
     }
 
@@ -144,11 +143,6 @@ impl Chain {
         let q = _mm512_mask_blend_pd(second, self.q0, self.q1);
         (p, q, (second & self.second_second) | (!second & self.first_second))
     }
-}
-
-#[inline(always)]
-unsafe fn neg(v: __m512d) -> __m512d {
-    _mm512_castsi512_pd(_mm512_xor_si512(_mm512_castpd_si512(v), _mm512_set1_epi64(i64::MIN)))
 }
 
 /// `f64::total_cmp`'s key: the bits as a signed integer, all but the sign
