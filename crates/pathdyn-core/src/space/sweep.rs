@@ -9,20 +9,22 @@
 //! builder at each point, which gives the same result:
 //!
 //! - a row with `alpha != 0` becomes its two bounding lines of eq. (15),
-//!   `u <= p_up + q x` and `-u <= p_low - q x` (the AVX2 kernel marks a
-//!   missing side NaN, which no comparison selects; the AVX-512 kernel keeps
-//!   per row the lanes that have each side, so it neither blends NaN in nor
-//!   tests for it);
+//!   `u <= p_up + q x` and `-u <= p_low - q x` (a point at a time, the
+//!   AVX2 kernel marks a missing side NaN, which no comparison selects; the
+//!   kernels that take a block of points keep per row the lanes that have
+//!   each side, so they neither blend NaN in nor test for it);
 //! - a row in x only (eq. 13 right, eq. 14) becomes its bounds on x, folded
 //!   into `[x_lo, x_hi]` on the way.
 //!
 //! Then every line is evaluated at both ends of `[x_lo, x_hi]` and the lines
 //! that cannot bound the polygon there are dropped (as `prune_lines` in the
 //! row-by-row builder: a line no lower than the lowest line at one end at
-//! both ends stays above it over the whole interval), into a bit mask. The
-//! AVX-512 kernel turns the loop around: it takes eight points at once, one
-//! per lane, and runs over their rows, so that the fold and the prunes are
-//! running minima (no reduction across a register). Where each chain keeps
+//! both ends stays above it over the whole interval), into a bit mask. Both
+//! vector kernels turn the loop around for sets of up to 64 rows: they take
+//! four (AVX2) or eight (AVX-512) points at once, one per lane, and run over
+//! their rows, so that the fold and the prunes are running minima (no
+//! reduction across a register); larger sets run the AVX2 kernel a point at
+//! a time, its rows four per register. On AVX-512, where each chain keeps
 //! one or two lines (most points), the envelopes, the x range and the
 //! vertices are computed for the eight points at once too (`small.rs`);
 //! the other points' few lines go through the row-by-row builder's own
@@ -254,76 +256,284 @@ mod avx2 {
         f
     }
 
-    /// Of the lines `p + q x` (`p` NaN: no line) over `[x0, x1]` (finite),
-    /// the bit mask of those `prune` keeps: the first lexicographic minimum
-    /// of `(value at x0, value at x1)`, that of `(value at x1, value at
-    /// x0)`, and every line below both of them at the other end.
-    ///
-    /// # Safety
-    /// AVX2; `p`, `q` padded to a multiple of 4, at most 64 entries.
-    #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn prune_mask(p: &[f64], q: &[f64], x0: f64, x1: f64) -> u64 {
-        let n = p.len();
-        debug_assert!(n.is_multiple_of(W) && n <= 64 && q.len() >= n);
-        let (vx0, vx1) = (_mm256_set1_pd(x0), _mm256_set1_pd(x1));
-        let inf = _mm256_set1_pd(f64::INFINITY);
-        let (pp, qp) = (p.as_ptr(), q.as_ptr());
-        let at = |k: usize| {
-            let p = _mm256_loadu_pd(pp.add(k));
-            let q = _mm256_loadu_pd(qp.add(k));
-            (_mm256_add_pd(p, _mm256_mul_pd(q, vx0)), _mm256_add_pd(p, _mm256_mul_pd(q, vx1)))
-        };
-        // Per lane: the minimum at x0 and, among the lines at that minimum,
-        // the lowest value at x1 (and the same with the ends swapped). NaN
-        // (no line) never wins: its comparisons are false and `min` returns
-        // its second operand when one is NaN.
-        let (mut m0, mut a1, mut m1, mut b0) = (inf, inf, inf, inf);
-        let mut k = 0;
-        while k < n {
-            let (v0, v1) = at(k);
-            let (lt0, eq0) = (_mm256_cmp_pd::<_CMP_LT_OQ>(v0, m0), _mm256_cmp_pd::<_CMP_EQ_OQ>(v0, m0));
-            a1 = _mm256_blendv_pd(_mm256_blendv_pd(a1, _mm256_min_pd(v1, a1), eq0), v1, lt0);
-            m0 = _mm256_min_pd(v0, m0);
-            let (lt1, eq1) = (_mm256_cmp_pd::<_CMP_LT_OQ>(v1, m1), _mm256_cmp_pd::<_CMP_EQ_OQ>(v1, m1));
-            b0 = _mm256_blendv_pd(_mm256_blendv_pd(b0, _mm256_min_pd(v0, b0), eq1), v0, lt1);
-            m1 = _mm256_min_pd(v1, m1);
-            k += W;
-        }
-        let (m0, a1) = lexi_min(m0, a1);
-        let (m1, b0) = lexi_min(m1, b0);
-        let (m0, a1, m1, b0) = (_mm256_set1_pd(m0), _mm256_set1_pd(a1), _mm256_set1_pd(m1), _mm256_set1_pd(b0));
-        // Keep: below the x0-best at x1 and below the x1-best at x0; and the
-        // first line of each best pair.
-        let (mut keep, mut best0, mut best1) = (0u64, 0u64, 0u64);
-        let mut k = 0;
-        while k < n {
-            let (v0, v1) = at(k);
-            let below = _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(v1, a1), _mm256_cmp_pd::<_CMP_LT_OQ>(v0, b0));
-            let is0 = _mm256_and_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(v0, m0), _mm256_cmp_pd::<_CMP_EQ_OQ>(v1, a1));
-            let is1 = _mm256_and_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(v1, m1), _mm256_cmp_pd::<_CMP_EQ_OQ>(v0, b0));
-            keep |= (_mm256_movemask_pd(below) as u64) << k;
-            best0 |= (_mm256_movemask_pd(is0) as u64) << k;
-            best1 |= (_mm256_movemask_pd(is1) as u64) << k;
-            k += W;
-        }
-        keep | (best0 & best0.wrapping_neg()) | (best1 & best1.wrapping_neg())
+    /// Points per block of [`block`]: the lanes of a register of f64.
+    pub(super) const L: usize = W;
+    /// Rows a set may have for [`block`] (a point's kept rows are a `u64`).
+    pub(super) const MAX_ROWS: usize = 64;
+
+    /// One block's result, per lane (as the AVX-512 kernel's, for four
+    /// points).
+    pub(super) struct Block {
+        pub(super) fold: [Fold; L],
+        /// The rows whose upper / lower lines are kept (`prune`, or every
+        /// line where `x_hi` is infinite).
+        pub(super) up: [u64; L],
+        pub(super) low: [u64; L],
+        /// Lanes for the row-by-row builder: rows not read plainly, x bounds
+        /// that clash, or a prune a running minimum cannot decide.
+        pub(super) slow: u8,
     }
 
-    /// The lanes' smallest `v` and, among the lanes at it, the smallest `w`.
+    /// All lanes set / none, per lane of a 4-bit mask (to blend by a mask
+    /// that `_mm256_movemask_pd` gave).
+    const LANE_MASKS: [[i64; L]; 16] = {
+        let mut t = [[0; L]; 16];
+        let mut b = 0;
+        while b < 16 {
+            let mut l = 0;
+            while l < L {
+                t[b][l] = if b & (1 << l) != 0 { -1 } else { 0 };
+                l += 1;
+            }
+            b += 1;
+        }
+        t
+    };
+
     #[inline(always)]
-    unsafe fn lexi_min(v: __m256d, w: __m256d) -> (f64, f64) {
-        let (mut a, mut b) = ([0.0; W], [0.0; W]);
-        _mm256_storeu_pd(a.as_mut_ptr(), v);
-        _mm256_storeu_pd(b.as_mut_ptr(), w);
-        let (mut x, mut y) = (a[0], b[0]);
-        for l in 1..W {
-            if a[l] < x {
-                (x, y) = (a[l], b[l]);
-            } else if a[l] == x && b[l] < y {
-                y = b[l];
+    unsafe fn lane_mask(bits: u8) -> __m256d {
+        _mm256_loadu_pd(LANE_MASKS.get_unchecked(bits as usize).as_ptr() as *const f64)
+    }
+
+    #[inline(always)]
+    unsafe fn bits(v: __m256d) -> u8 {
+        _mm256_movemask_pd(v) as u8
+    }
+
+    /// A running lexicographic minimum of `(v, w)` over rows, first row at
+    /// the minimum kept (strict comparisons), rows outside `ok` skipped.
+    #[derive(Clone, Copy)]
+    struct Lexi {
+        v: __m256d,
+        w: __m256d,
+        /// Rows as i64 bits.
+        row: __m256d,
+    }
+
+    impl Lexi {
+        #[inline(always)]
+        unsafe fn new() -> Lexi {
+            let inf = _mm256_set1_pd(f64::INFINITY);
+            Lexi { v: inf, w: inf, row: _mm256_castsi256_pd(_mm256_set1_epi64x(-1)) }
+        }
+
+        #[inline(always)]
+        unsafe fn push(&mut self, ok: __m256d, v: __m256d, w: __m256d, k: __m256d) {
+            let lt = _mm256_cmp_pd::<_CMP_LT_OQ>(v, self.v);
+            let eq = _mm256_cmp_pd::<_CMP_EQ_OQ>(v, self.v);
+            let take = _mm256_and_pd(ok, _mm256_or_pd(lt, _mm256_and_pd(eq, _mm256_cmp_pd::<_CMP_LT_OQ>(w, self.w))));
+            self.v = _mm256_blendv_pd(self.v, v, take);
+            self.w = _mm256_blendv_pd(self.w, w, take);
+            self.row = _mm256_blendv_pd(self.row, k, take);
+        }
+    }
+
+    /// Points `i0 .. i0 + lanes` (`lanes <= 4`) of a set of `m` rows, one
+    /// per lane: lines into the tables (entry `k * 4 + lane`), fold, prunes;
+    /// the AVX-512 kernel's steps (see there) in four lanes. The rows of the
+    /// four points are loaded four at a time from each point and transposed,
+    /// so that row `k` of the four points fills one register (a gather per
+    /// row and array was the other way; the loads and shuffles cost less).
+    ///
+    /// # Safety
+    /// The CPU must have AVX2; the five row slices hold the whole set
+    /// (`(i0 + lanes) * m` entries at least), `m <= MAX_ROWS`, and the
+    /// tables `4 m` entries (`vals`: `16 m`; `lines`: `m`).
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn block(rows: [&[f64]; 5], m: usize, i0: usize, lanes: usize, t: &mut SweepScratch) -> Block {
+        debug_assert!((1..=L).contains(&lanes) && m <= MAX_ROWS);
+        debug_assert!(rows.iter().all(|r| r.len() >= (i0 + lanes) * m));
+        debug_assert!(t.pu.len() >= L * m && t.vals.len() >= 4 * L * m && t.lines.len() >= m);
+        let zero = _mm256_setzero_pd();
+        let ones = _mm256_castsi256_pd(_mm256_set1_epi64x(-1));
+        let abs = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX));
+        let sign = _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MIN));
+        let inf = _mm256_set1_pd(f64::INFINITY);
+        let ninf = _mm256_set1_pd(f64::NEG_INFINITY);
+        let one = _mm256_set1_pd(1.0);
+        let xrel = _mm256_set1_pd(X_ONLY_REL);
+        let erel = _mm256_set1_pd(EMPTY_REL);
+        let live: u8 = ((1u32 << lanes) - 1) as u8;
+        let (mut xhi, mut khi) = (inf, ones);
+        let (mut xb, mut klo) = (ninf, ones);
+        let mut not_plain = zero;
+        let (mut any_u, mut any_l) = (0u8, 0u8);
+        let (pu, qu, pl, ql) = (t.pu.as_mut_ptr(), t.qu.as_mut_ptr(), t.pl.as_mut_ptr(), t.ql.as_mut_ptr());
+        let mut k0 = 0;
+        while k0 < m {
+            let r = (m - k0).min(L);
+            // Four rows of each point (fewer at the end of a point's rows,
+            // by a masked load that reads nothing past them; dead lanes
+            // read nothing), transposed into one register per row.
+            let tail = _mm256_castpd_si256(lane_mask(((1u32 << r) - 1) as u8));
+            let cols = |s: &[f64]| {
+                let load = |l: usize| {
+                    if l >= lanes {
+                        zero
+                    } else if r == L {
+                        _mm256_loadu_pd(s.as_ptr().add((i0 + l) * m + k0))
+                    } else {
+                        _mm256_maskload_pd(s.as_ptr().add((i0 + l) * m + k0), tail)
+                    }
+                };
+                let (r0, r1, r2, r3) = (load(0), load(1), load(2), load(3));
+                let (t0, t1) = (_mm256_unpacklo_pd(r0, r1), _mm256_unpackhi_pd(r0, r1));
+                let (t2, t3) = (_mm256_unpacklo_pd(r2, r3), _mm256_unpackhi_pd(r2, r3));
+                [
+                    _mm256_permute2f128_pd::<0x20>(t0, t2),
+                    _mm256_permute2f128_pd::<0x20>(t1, t3),
+                    _mm256_permute2f128_pd::<0x31>(t0, t2),
+                    _mm256_permute2f128_pd::<0x31>(t1, t3),
+                ]
+            };
+            let (ca, cb, cc, clo, chi) = (cols(rows[0]), cols(rows[1]), cols(rows[2]), cols(rows[3]), cols(rows[4]));
+            for j in 0..r {
+                let k = k0 + j;
+                let (a, b, c, lo, hi) = (ca[j], cb[j], cc[j], clo[j], chi[j]);
+                let finite =
+                    _mm256_cmp_pd::<_CMP_EQ_OQ>(_mm256_mul_pd(_mm256_add_pd(_mm256_add_pd(a, b), c), zero), zero);
+                let nan_bound = _mm256_cmp_pd::<_CMP_UNORD_Q>(lo, hi);
+                let x_only =
+                    _mm256_cmp_pd::<_CMP_LE_OQ>(_mm256_and_pd(a, abs), _mm256_mul_pd(xrel, _mm256_and_pd(b, abs)));
+                let d = _mm256_blendv_pd(a, b, x_only);
+                let inv = _mm256_div_pd(one, d);
+                let pos = _mm256_cmp_pd::<_CMP_GT_OQ>(d, zero);
+                let ub = _mm256_blendv_pd(lo, hi, pos);
+                let lb = _mm256_blendv_pd(hi, lo, pos);
+                let up = _mm256_mul_pd(_mm256_sub_pd(ub, c), inv);
+                let lp = _mm256_mul_pd(_mm256_sub_pd(c, lb), inv);
+                let b_zero = _mm256_cmp_pd::<_CMP_EQ_OQ>(b, zero);
+                let constant = _mm256_and_pd(x_only, b_zero);
+                not_plain = _mm256_or_pd(not_plain, _mm256_or_pd(_mm256_andnot_pd(finite, ones), nan_bound));
+                if bits(constant) != 0 {
+                    let slack = _mm256_mul_pd(erel, _mm256_add_pd(one, _mm256_and_pd(c, abs)));
+                    let violated = _mm256_or_pd(
+                        _mm256_cmp_pd::<_CMP_GT_OQ>(c, _mm256_add_pd(hi, slack)),
+                        _mm256_cmp_pd::<_CMP_LT_OQ>(c, _mm256_sub_pd(lo, slack)),
+                    );
+                    not_plain = _mm256_or_pd(not_plain, _mm256_and_pd(constant, violated));
+                }
+                let line = _mm256_andnot_pd(x_only, ones);
+                let (mut ku, mut kl) = (0, 0);
+                if bits(line) != 0 {
+                    let wrong =
+                        _mm256_or_pd(_mm256_cmp_pd::<_CMP_EQ_OQ>(up, ninf), _mm256_cmp_pd::<_CMP_EQ_OQ>(lp, ninf));
+                    not_plain = _mm256_or_pd(not_plain, _mm256_and_pd(line, wrong));
+                    ku = bits(_mm256_and_pd(line, _mm256_cmp_pd::<_CMP_LT_OQ>(up, inf)));
+                    kl = bits(_mm256_and_pd(line, _mm256_cmp_pd::<_CMP_LT_OQ>(lp, inf)));
+                    let q = _mm256_add_pd(_mm256_mul_pd(_mm256_xor_pd(b, sign), inv), zero);
+                    let at = k * L;
+                    _mm256_storeu_pd(pu.add(at), up);
+                    _mm256_storeu_pd(pl.add(at), lp);
+                    _mm256_storeu_pd(qu.add(at), q);
+                    _mm256_storeu_pd(ql.add(at), _mm256_add_pd(_mm256_xor_pd(q, sign), zero));
+                }
+                *t.lines.get_unchecked_mut(k) = [ku, kl];
+                any_u |= ku;
+                any_l |= kl;
+                let x_bound = _mm256_andnot_pd(b_zero, x_only);
+                if bits(x_bound) != 0 {
+                    let row = _mm256_castsi256_pd(_mm256_set1_epi64x(k as i64));
+                    let lt = _mm256_and_pd(x_bound, _mm256_cmp_pd::<_CMP_LT_OQ>(up, xhi));
+                    xhi = _mm256_blendv_pd(xhi, up, lt);
+                    khi = _mm256_blendv_pd(khi, row, lt);
+                    let nl = _mm256_xor_pd(lp, sign);
+                    let gt = _mm256_and_pd(x_bound, _mm256_cmp_pd::<_CMP_GT_OQ>(nl, xb));
+                    xb = _mm256_blendv_pd(xb, nl, gt);
+                    klo = _mm256_blendv_pd(klo, row, gt);
+                }
+            }
+            k0 += L;
+        }
+        let plain = live
+            & !bits(not_plain)
+            & bits(_mm256_cmp_pd::<_CMP_LT_OQ>(xb, inf))
+            & bits(_mm256_cmp_pd::<_CMP_LE_OQ>(_mm256_max_pd(xb, zero), xhi));
+        let prune = plain & bits(_mm256_cmp_pd::<_CMP_LT_OQ>(xhi, inf));
+        let mut slow = !plain & live;
+        let (mut up, mut low) = ([0u64; L], [0u64; L]);
+        if prune != 0 {
+            let x0 = _mm256_blendv_pd(zero, xb, _mm256_cmp_pd::<_CMP_GT_OQ>(xb, zero));
+            let x1 = xhi;
+            let (mut u0, mut u1, mut l0, mut l1) = (Lexi::new(), Lexi::new(), Lexi::new(), Lexi::new());
+            let vals = t.vals.as_mut_ptr();
+            for k in 0..m {
+                let [lu, ll] = *t.lines.get_unchecked(k);
+                let (ok_u, ok_l) = (lu & prune, ll & prune);
+                if ok_u | ok_l == 0 {
+                    continue;
+                }
+                let at = k * L;
+                let row = _mm256_castsi256_pd(_mm256_set1_epi64x(k as i64));
+                let (pu, qu) = (_mm256_loadu_pd(pu.add(at)), _mm256_loadu_pd(qu.add(at)));
+                let (pl, ql) = (_mm256_loadu_pd(pl.add(at)), _mm256_loadu_pd(ql.add(at)));
+                let (v0, v1) = (_mm256_add_pd(pu, _mm256_mul_pd(qu, x0)), _mm256_add_pd(pu, _mm256_mul_pd(qu, x1)));
+                let (w0, w1) = (_mm256_add_pd(pl, _mm256_mul_pd(ql, x0)), _mm256_add_pd(pl, _mm256_mul_pd(ql, x1)));
+                let (mu, ml) = (lane_mask(ok_u), lane_mask(ok_l));
+                u0.push(mu, v0, v1, row);
+                u1.push(mu, v1, v0, row);
+                l0.push(ml, w0, w1, row);
+                l1.push(ml, w1, w0, row);
+                let at = 4 * at;
+                _mm256_storeu_pd(vals.add(at), v0);
+                _mm256_storeu_pd(vals.add(at + L), v1);
+                _mm256_storeu_pd(vals.add(at + 2 * L), w0);
+                _mm256_storeu_pd(vals.add(at + 3 * L), w1);
+            }
+            // Every line below both best lines at the other end, and the
+            // best lines themselves (a shift by the row -1 gives 0).
+            let one_bit = _mm256_set1_epi64x(1);
+            let shl = |r: __m256d| _mm256_sllv_epi64(one_bit, _mm256_castpd_si256(r));
+            let mut keep_u = _mm256_or_si256(shl(u0.row), shl(u1.row));
+            let mut keep_l = _mm256_or_si256(shl(l0.row), shl(l1.row));
+            for k in 0..m {
+                let [lu, ll] = *t.lines.get_unchecked(k);
+                let (ok_u, ok_l) = (lu & prune, ll & prune);
+                if ok_u | ok_l == 0 {
+                    continue;
+                }
+                let at = 4 * k * L;
+                let (v0, v1) = (_mm256_loadu_pd(vals.add(at)), _mm256_loadu_pd(vals.add(at + L)));
+                let (w0, w1) = (_mm256_loadu_pd(vals.add(at + 2 * L)), _mm256_loadu_pd(vals.add(at + 3 * L)));
+                let bit = _mm256_castsi256_pd(_mm256_set1_epi64x(1i64 << k));
+                let bu = _mm256_and_pd(
+                    lane_mask(ok_u),
+                    _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(v1, u0.w), _mm256_cmp_pd::<_CMP_LT_OQ>(v0, u1.w)),
+                );
+                let bl = _mm256_and_pd(
+                    lane_mask(ok_l),
+                    _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(w1, l0.w), _mm256_cmp_pd::<_CMP_LT_OQ>(w0, l1.w)),
+                );
+                keep_u = _mm256_or_si256(keep_u, _mm256_castpd_si256(_mm256_and_pd(bu, bit)));
+                keep_l = _mm256_or_si256(keep_l, _mm256_castpd_si256(_mm256_and_pd(bl, bit)));
+            }
+            _mm256_storeu_si256(up.as_mut_ptr() as *mut __m256i, keep_u);
+            _mm256_storeu_si256(low.as_mut_ptr() as *mut __m256i, keep_l);
+            // A side with lines but no first minimum: all at +inf at both ends.
+            let none = |r: __m256d| {
+                bits(_mm256_castsi256_pd(_mm256_cmpeq_epi64(_mm256_castpd_si256(r), _mm256_castpd_si256(ones))))
+            };
+            slow |= prune & ((any_u & none(u0.row)) | (any_l & none(l0.row)));
+        }
+        let (mut vhi, mut vkhi, mut vb, mut vklo) = ([0.0; L], [0i64; L], [0.0; L], [0i64; L]);
+        _mm256_storeu_pd(vhi.as_mut_ptr(), xhi);
+        _mm256_storeu_pd(vkhi.as_mut_ptr() as *mut f64, khi);
+        _mm256_storeu_pd(vb.as_mut_ptr(), xb);
+        _mm256_storeu_pd(vklo.as_mut_ptr() as *mut f64, klo);
+        // Where x_hi is infinite every line is kept (no prune).
+        let mut all = plain & !prune;
+        while all != 0 {
+            let l = all.trailing_zeros() as usize;
+            all &= all - 1;
+            for k in 0..m {
+                let [lu, ll] = *t.lines.get_unchecked(k);
+                up[l] |= u64::from((lu >> l) & 1) << k;
+                low[l] |= u64::from((ll >> l) & 1) << k;
             }
         }
-        (x, y)
+        let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
+        let fold = std::array::from_fn(|l| Fold { xhi: vhi[l], khi: row(vkhi[l]), xb: vb[l], klo: row(vklo[l]) });
+        Block { fold, up, low, slow }
     }
 }
 
@@ -625,7 +835,9 @@ enum Out<'o> {
 pub enum SweepKernel {
     /// The row-by-row builder at each point ([`PolygonBuilder::build`]).
     Portable,
-    /// x86-64 AVX2: rows read four at a time, lines pruned into bit masks.
+    /// x86-64 AVX2: four points at once, one per lane, fold and prunes as
+    /// running minima over the rows (sets of up to 64 rows; larger sets a
+    /// point at a time, four rows per instruction).
     Avx2,
     /// x86-64 AVX-512F and CD: eight points at once, one per lane, fold and
     /// prunes as running minima over the rows, and for the points whose
@@ -733,8 +945,15 @@ fn run(
 ) -> Result<(), (usize, PolygonError)> {
     let mut t = std::mem::take(&mut b.sweep);
     let m = cs.m();
-    let blocks = kernel == SweepKernel::Avx512;
-    t.resize(if blocks { m * BLOCK } else { m.div_ceil(W) * W }, m, blocks);
+    // Points per block of a blocked kernel (1: a point at a time).
+    let lanes_per_block = match kernel {
+        SweepKernel::Avx512 => BLOCK,
+        #[cfg(target_arch = "x86_64")]
+        SweepKernel::Avx2 if m <= avx2::MAX_ROWS => avx2::L,
+        _ => 1,
+    };
+    let blocks = lanes_per_block > 1;
+    t.resize(if blocks { m * lanes_per_block } else { m.div_ceil(W) * W }, m, blocks);
     let i0 = range.start;
     let mut result = Ok(());
     match kernel {
@@ -790,6 +1009,32 @@ fn run(
                     if let Err(e) = r {
                         result = Err((i + l, e));
                         break 'blocks;
+                    }
+                }
+                i += lanes;
+            }
+        }
+        #[cfg(target_arch = "x86_64")]
+        SweepKernel::Avx2 if blocks => {
+            let mut i = range.start;
+            'blocks4: while i < range.end {
+                let lanes = (range.end - i).min(avx2::L);
+                let rows = [&cs.alpha[..], &cs.beta, &cs.gamma, &cs.lo, &cs.hi];
+                // SAFETY: AVX2 was detected and m <= 64 (`lanes_per_block`);
+                // the row slices hold the whole set (`check`), the tables
+                // were sized for blocks of four points of this set above.
+                let blk = unsafe { avx2::block(rows, m, i, lanes, &mut t) };
+                for l in 0..lanes {
+                    let r = if blk.slow & (1 << l) != 0 {
+                        row_by_row(b, cs, &mut out, i + l, i + l - i0)
+                    } else {
+                        let kept = Kept::Mask([blk.up[l], blk.low[l]]);
+                        let view = View { stride: avx2::L, lane: l };
+                        finish(b, cs, &t, view, blk.fold[l], kept, &mut out, i + l, i + l - i0)
+                    };
+                    if let Err(e) = r {
+                        result = Err((i + l, e));
+                        break 'blocks4;
                     }
                 }
                 i += lanes;
@@ -859,17 +1104,7 @@ fn point(
     if !f.plain() {
         return row_by_row(b, cs, out, i, slot);
     }
-    let mut kept = Kept::Prune;
-    #[cfg(target_arch = "x86_64")]
-    if f.xhi.is_finite() && t.pu.len() <= 64 {
-        let x0 = if f.xb > 0.0 { f.xb } else { 0.0 };
-        // SAFETY: AVX2 was detected; the tables are padded to a multiple of
-        // 4 and hold at most 64 entries.
-        kept = unsafe {
-            Kept::Mask([avx2::prune_mask(&t.pu, &t.qu, x0, f.xhi), avx2::prune_mask(&t.pl, &t.ql, x0, f.xhi)])
-        };
-    }
-    finish(b, cs, t, View { stride: 1, lane: 0 }, f, kept, out, i, slot)
+    finish(b, cs, t, View { stride: 1, lane: 0 }, f, Kept::Prune, out, i, slot)
 }
 
 /// A point whose rows read plainly, from its fold and its lines in the
