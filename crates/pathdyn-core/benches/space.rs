@@ -8,7 +8,8 @@
 //!
 //! Run briefly: `cargo bench -p pathdyn-core --bench space -- --warm-up-time 1 --measurement-time 2`;
 //! minimum and median per sweep on each kernel, without criterion:
-//! `PATHDYN_MEDIAN=300 cargo bench -p pathdyn-core --bench space`.
+//! `PATHDYN_MEDIAN=300 cargo bench -p pathdyn-core --bench space`; where a
+//! split across threads pays: `PATHDYN_SPLIT=3 cargo bench ...`.
 
 use criterion::{criterion_group, Criterion};
 use pathdyn_core::space::constraints::ConstraintSet;
@@ -197,11 +198,59 @@ fn medians(batches: usize) {
     }
 }
 
+/// Where splitting a sweep across rayon's threads pays: with
+/// `PATHDYN_SPLIT=rounds` the bench times sweeps of growing sets on one
+/// thread and split across the pool (`parallel_sweep_above(0)`), in turn,
+/// `rounds` times 100 batches each, and prints both minima and medians per
+/// sweep (the default threshold, `parallel_sweep_above`, is read off this).
+fn split(rounds: usize) {
+    println!("space bench: rayon pool of {} threads", rayon::current_num_threads());
+    for n in [100usize, 200, 300, 500, 700, 1000, 2000, 4000] {
+        let cs = problem(n, 7);
+        let mut polys = vec![Polygon::default(); n];
+        let mut xmax = vec![0.0; n];
+        let reps = (20000 / n).max(2);
+        let mut times = [Vec::new(), Vec::new()];
+        for _ in 0..rounds.max(1) {
+            for (w, pool) in [false, true].into_iter().enumerate() {
+                let mut b = PolygonBuilder::new();
+                b.parallel_sweep(pool);
+                b.parallel_sweep_above(0);
+                for _ in 0..100 {
+                    let t = std::time::Instant::now();
+                    for _ in 0..reps {
+                        b.build_set(&cs, &mut polys, &mut xmax).unwrap();
+                    }
+                    black_box(&xmax);
+                    times[w].push(t.elapsed().as_secs_f64() / reps as f64 * 1e6);
+                }
+            }
+        }
+        let [one, pool] = times.map(|mut t| {
+            t.sort_by(f64::total_cmp);
+            (t[0], t[t.len() / 2])
+        });
+        println!(
+            "N = {n:4} ({:5} entries): one thread min {:7.1} / median {:7.1} us, pool {:7.1} / {:7.1} us, medians {:.2}x",
+            n * cs.m(),
+            one.0,
+            one.1,
+            pool.0,
+            pool.1,
+            pool.1 / one.1
+        );
+    }
+}
+
 criterion_group!(benches, bench);
 
 fn main() {
     if let Some(reps) = std::env::var("PATHDYN_INSTR").ok().and_then(|v| v.parse().ok()) {
         instr(reps);
+        return;
+    }
+    if let Some(rounds) = std::env::var("PATHDYN_SPLIT").ok().and_then(|v| v.parse().ok()) {
+        split(rounds);
         return;
     }
     if let Some(batches) = std::env::var("PATHDYN_MEDIAN").ok().and_then(|v| v.parse().ok()) {

@@ -160,6 +160,8 @@ fn check(cs: &ConstraintSet, case: &str) -> (bool, usize) {
             let mut xs = vec![f64::NAN; n];
             let mut mvc = vec![f64::NAN; n];
             b.parallel_sweep(!single);
+            // The pool splits every set, however small.
+            b.parallel_sweep_above(0);
             let (got, got_mvc) = (b.build_set(cs, &mut polys, &mut xs), b.max_x_set(cs, &mut mvc));
             match &want_err {
                 None => {

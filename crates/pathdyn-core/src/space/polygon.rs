@@ -351,6 +351,8 @@ pub struct PolygonBuilder {
     pub(super) sweep_limit: super::sweep::SweepKernel,
     /// Large sweeps may use rayon's threads.
     pub(super) parallel_sweep: bool,
+    /// Row entries (points times rows) from which a sweep is split.
+    pub(super) parallel_min_entries: usize,
     /// Half-width in u of the box closing a polygon that no limit bounds in u.
     pub u_box: f64,
     /// Height of the box closing a polygon that no limit bounds in x.
@@ -383,6 +385,7 @@ impl PolygonBuilder {
             sweep: Default::default(),
             sweep_limit: super::sweep::SweepKernel::Avx512,
             parallel_sweep: true,
+            parallel_min_entries: super::sweep::PARALLEL_MIN_ENTRIES,
             u_box: DEFAULT_BOX,
             x_box: DEFAULT_BOX,
         }

@@ -887,11 +887,16 @@ impl SweepKernel {
 const BLOCK: usize = 8;
 
 /// Row entries (points times rows) below which a sweep stays on one
-/// thread: 65536 entries are about 0.8 ms of work; handing tasks to rayon's
-/// pool and waking its threads was measured at 50-120 us per sweep on the
-/// benchmark machine, which made 1000-point sets (21 000 entries, ~0.28 ms)
-/// no faster on two threads.
-const PARALLEL_MIN_ENTRIES: usize = 65536;
+/// thread, by default ([`PolygonBuilder::parallel_sweep_above`]). Handing
+/// tasks to rayon's pool and waking its threads was measured at 50-120 us
+/// per sweep on an Intel benchmark machine, which made 1000-point sets
+/// (21 000 entries) no faster on two threads. On a two-core AMD EPYC VM
+/// (`PATHDYN_SPLIT=3 cargo bench -p pathdyn-core --bench space`), a split
+/// halved the fastest sweep from 200 points on, but the median gained
+/// 0.6x-1.1x from run to run and size to size (1.0x twice at 1000 points):
+/// the second core is shared with other guests. So the split stays for
+/// sets where even a slow handover is small beside the work.
+pub(super) const PARALLEL_MIN_ENTRIES: usize = 65536;
 
 /// The sweep: points split into one contiguous run per thread of rayon's
 /// pool where the set is large enough, each run with a builder of its own
@@ -901,7 +906,7 @@ fn sweep(b: &mut PolygonBuilder, cs: &ConstraintSet, out: Out<'_>) -> Result<(),
     let kernel = SweepKernel::choose(b.sweep_limit, cs.m());
     let n = cs.points();
     let threads = if b.parallel_sweep { rayon::current_num_threads() } else { 1 };
-    if threads < 2 || n < 2 || n * cs.m() < PARALLEL_MIN_ENTRIES {
+    if threads < 2 || n < 2 || n * cs.m() < b.parallel_min_entries {
         return run(b, cs, kernel, out, 0..n);
     }
     use rayon::prelude::*;
@@ -1254,6 +1259,15 @@ impl PolygonBuilder {
     /// parallel themselves).
     pub fn parallel_sweep(&mut self, yes: bool) {
         self.parallel_sweep = yes;
+    }
+
+    /// Split sweeps across threads only from `entries` row entries (points
+    /// times rows) on; the default, 65 536, is where a split was measured
+    /// to pay on a two-core machine (`PATHDYN_SPLIT=3 cargo bench -p
+    /// pathdyn-core --bench space`; docs/benchmarks.md). 0 splits every set
+    /// of two points or more (tests use that).
+    pub fn parallel_sweep_above(&mut self, entries: usize) {
+        self.parallel_min_entries = entries;
     }
 
     /// The polygon and its largest x (the maximum velocity curve squared,
