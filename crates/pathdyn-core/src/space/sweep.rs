@@ -521,18 +521,8 @@ mod avx2 {
         _mm256_storeu_pd(vb.as_mut_ptr(), xb);
         _mm256_storeu_pd(vklo.as_mut_ptr() as *mut f64, klo);
         // Where x_hi is infinite every line is kept (no prune).
-        let mut all = plain & !prune;
-        while all != 0 {
-            let l = all.trailing_zeros() as usize;
-            all &= all - 1;
-            for k in 0..m {
-                let [lu, ll] = *t.lines.get_unchecked(k);
-                up[l] |= u64::from((lu >> l) & 1) << k;
-                low[l] |= u64::from((ll >> l) & 1) << k;
-            }
-        }
-        let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
-        let fold = std::array::from_fn(|l| Fold { xhi: vhi[l], khi: row(vkhi[l]), xb: vb[l], klo: row(vklo[l]) });
+        super::keep_all(&t.lines[..m], plain & !prune, &mut up, &mut low);
+        let fold = super::folds(&vhi, &vkhi, &vb, &vklo);
         Block { fold, up, low, slow }
     }
 }
@@ -807,20 +797,34 @@ mod avx512 {
         _mm512_storeu_pd(vb.as_mut_ptr(), xb);
         _mm512_storeu_epi64(vklo.as_mut_ptr(), klo);
         // Where x_hi is infinite every line is kept (no prune).
-        let mut all = plain & !prune;
-        while all != 0 {
-            let l = all.trailing_zeros() as usize;
-            all &= all - 1;
-            for k in 0..m {
-                let [lu, ll] = *t.lines.get_unchecked(k);
-                up[l] |= u64::from((lu >> l) & 1) << k;
-                low[l] |= u64::from((ll >> l) & 1) << k;
-            }
-        }
-        let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
-        let fold = std::array::from_fn(|l| Fold { xhi: vhi[l], khi: row(vkhi[l]), xb: vb[l], klo: row(vklo[l]) });
+        super::keep_all(&t.lines[..m], plain & !prune, &mut up, &mut low);
+        let fold = super::folds(&vhi, &vkhi, &vb, &vklo);
         Block { fold, xhi: vhi, xb: vb, khi: vkhi, klo: vklo, up, low, slow }
     }
+}
+
+/// A blocked kernel's kept rows where every line is kept (the lanes of
+/// `lanes`): the rows whose entry in `lines` (per row, the lanes with an
+/// upper and with a lower line) has the lane.
+#[cfg(target_arch = "x86_64")]
+fn keep_all(lines: &[[u8; 2]], lanes: u8, up: &mut [u64], low: &mut [u64]) {
+    let mut all = lanes;
+    while all != 0 {
+        let l = all.trailing_zeros() as usize;
+        all &= all - 1;
+        for (k, &[lu, ll]) in lines.iter().enumerate() {
+            up[l] |= u64::from((lu >> l) & 1) << k;
+            low[l] |= u64::from((ll >> l) & 1) << k;
+        }
+    }
+}
+
+/// A blocked kernel's folds, lane by lane, from its bounds and their rows
+/// (-1: none).
+#[cfg(target_arch = "x86_64")]
+fn folds<const L: usize>(xhi: &[f64; L], khi: &[i64; L], xb: &[f64; L], klo: &[i64; L]) -> [Fold; L] {
+    let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
+    std::array::from_fn(|l| Fold { xhi: xhi[l], khi: row(khi[l]), xb: xb[l], klo: row(klo[l]) })
 }
 
 /// What to produce at each point.
