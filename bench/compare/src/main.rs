@@ -531,18 +531,26 @@ fn main() {
             // One warm-up, then `reps` pipelines at N (for perf / time -v).
             let n: usize = rest.get(1).and_then(|v| v.parse().ok()).unwrap_or(1_000_000);
             let reps: usize = rest.get(2).and_then(|v| v.parse().ok()).unwrap_or(1);
+            let kind = match rest.get(3).map(String::as_str) {
+                None | Some("tva") => Kind::Tva,
+                Some("va") => Kind::Va,
+                Some(other) => {
+                    eprintln!("unknown problem {other}; use va | tva");
+                    std::process::exit(2);
+                }
+            };
             let p = panda();
-            let (d, heap) = peak_heap(|| pathdyn_pipeline(&p, Kind::Tva, n, None));
+            let (d, heap) = peak_heap(|| pathdyn_pipeline(&p, kind, n, None));
             let t0 = Instant::now();
             for _ in 0..reps {
-                black_box(pathdyn_pipeline(&p, Kind::Tva, n, None));
+                black_box(pathdyn_pipeline(&p, kind, n, None));
             }
             let ms = t0.elapsed().as_secs_f64() * 1e3 / reps as f64;
             println!("N = {n}: duration {d:.9} s, {ms:.4} ms per pipeline ({reps} runs), peak heap {heap} B");
         }
         Some(other) => {
             eprintln!(
-                "unknown command {other}; use run | scale | once N [REPS] [--out DIR] [--reps R] [--clock cpu|wall]"
+                "unknown command {other}; use run | scale | once N [REPS] [va|tva] [--out DIR] [--reps R] [--clock cpu|wall]"
             );
             std::process::exit(2);
         }
