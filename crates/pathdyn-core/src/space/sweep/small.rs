@@ -454,6 +454,7 @@ mod tests {
     //! with merged vertices and closed cycles among its points.
 
     use super::super::avx512::{block, Tables, L};
+    use super::super::SweepKernel;
     use super::{small, Lines, Small};
     use crate::space::constraints::{ConstraintSet, Limit, RowTag};
     use crate::space::polygon::{Polygon, PolygonBuilder};
@@ -518,9 +519,12 @@ mod tests {
 
     #[test]
     fn small_finish_gives_the_row_by_row_polygons_where_lines_tie_and_polygons_pinch() {
-        if !(is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512cd")) {
-            eprintln!("no AVX-512F/CD here: the small finish does not run");
-            return;
+        // The sweep on every kernel this CPU has (the blocked AVX2 kernel's
+        // prunes meet the same ties); the small finish's own counts where
+        // it runs.
+        let avx512 = is_x86_feature_detected!("avx512f") && is_x86_feature_detected!("avx512cd");
+        if !avx512 {
+            eprintln!("no AVX-512F/CD here: the sweep's other kernels are checked, the small finish does not run");
         }
         let mut rng = Rng(7);
         let (mut done, mut points, mut merged, mut closed, mut pinched) = (0, 0, 0, 0, 0);
@@ -529,18 +533,15 @@ mod tests {
             let cs = small_set(&mut rng, n, m, case % 2 == 1);
             // The sweep against the row-by-row builder, up to the first
             // failing point.
-            let mut b = PolygonBuilder::new();
-            let (mut polys, mut xs, mut mvc) = (vec![Polygon::default(); n], vec![f64::NAN; n], vec![f64::NAN; n]);
-            let got = (b.build_set(&cs, &mut polys, &mut xs), b.max_x_set(&cs, &mut mvc));
             let mut want = Polygon::default();
+            let mut wants = Vec::new();
             let mut first_err = None;
+            let mut b = PolygonBuilder::new();
             for i in 0..n {
                 match b.build(&cs.rows(i), &mut want) {
                     Ok(x) => {
-                        assert_eq!(polys[i], want, "case {case}, point {i}");
-                        assert_eq!(xs[i].to_bits(), x.to_bits(), "case {case}, point {i}");
-                        assert_eq!(mvc[i].to_bits(), x.to_bits(), "case {case}, point {i}");
                         pinched += usize::from(want.vertices.len() <= 2);
+                        wants.push((want.clone(), x));
                     }
                     Err(e) => {
                         first_err = Some((i, e));
@@ -548,9 +549,23 @@ mod tests {
                     }
                 }
             }
-            match first_err {
-                None => assert_eq!(got, (Ok(()), Ok(())), "case {case}"),
-                Some(e) => assert_eq!(got, (Err(e.clone()), Err(e)), "case {case}"),
+            for kernel in SweepKernel::available() {
+                b.limit_sweep_kernel(kernel);
+                let (mut polys, mut xs, mut mvc) = (vec![Polygon::default(); n], vec![f64::NAN; n], vec![f64::NAN; n]);
+                let got = (b.build_set(&cs, &mut polys, &mut xs), b.max_x_set(&cs, &mut mvc));
+                for (i, (want, x)) in wants.iter().enumerate() {
+                    assert_eq!(&polys[i], want, "case {case}, point {i}, {kernel:?}");
+                    assert_eq!(xs[i].to_bits(), x.to_bits(), "case {case}, point {i}, {kernel:?}");
+                    assert_eq!(mvc[i].to_bits(), x.to_bits(), "case {case}, point {i}, {kernel:?}");
+                }
+                match &first_err {
+                    None => assert_eq!(got, (Ok(()), Ok(())), "case {case}, {kernel:?}"),
+                    Some(e) => assert_eq!(got, (Err(e.clone()), Err(e.clone())), "case {case}, {kernel:?}"),
+                }
+            }
+            points += n;
+            if !avx512 {
+                continue;
             }
             // The finish itself, block by block: how often it ran, merged
             // a run of equal vertices, dropped a vertex closing the cycle.
@@ -574,13 +589,15 @@ mod tests {
                 merged += sm.merged.count_ones();
                 closed += sm.closed.count_ones();
             }
-            points += n;
         }
         eprintln!(
             "{points} points: {done} by the small finish, {merged} with merged vertices, {closed} closing \
              onto the first, {pinched} polygons of one or two vertices"
         );
-        assert!(done * 3 > points as u32, "{done} of {points} points took the small finish");
-        assert!(merged > 100 && closed > 10 && pinched > 100, "{merged} merged, {closed} closed, {pinched} pinched");
+        assert!(pinched > 100, "{pinched} pinched");
+        if avx512 {
+            assert!(done * 3 > points as u32, "{done} of {points} points took the small finish");
+            assert!(merged > 100 && closed > 10, "{merged} merged, {closed} closed");
+        }
     }
 }
