@@ -51,12 +51,13 @@ mod small;
 /// Lanes of the vector passes (four f64 fill an AVX2 register).
 const W: usize = 4;
 
-/// One point's lines, entry `row` (AVX2 kernel; padded to a multiple of [`W`]), or a
-/// block's, entry `row * 8 + lane` (AVX-512 kernel).
+/// One point's lines, entry `row` (the AVX2 kernel a point at a time; padded
+/// to a multiple of [`W`]), or a block's, entry `row * lanes + lane` (the
+/// blocked kernels: four lanes on AVX2, eight on AVX-512).
 #[derive(Clone, Debug, Default)]
 pub(super) struct SweepScratch {
-    /// `p` of the upper line `u <= p + q x` of a row (AVX2: NaN where the
-    /// row has none; AVX-512: see `lines`).
+    /// `p` of the upper line `u <= p + q x` of a row (a point at a time:
+    /// NaN where the row has none; blocks: see `lines`).
     pu: Vec<f64>,
     /// Its slope `q`.
     qu: Vec<f64>,
@@ -64,21 +65,21 @@ pub(super) struct SweepScratch {
     pl: Vec<f64>,
     /// Its slope.
     ql: Vec<f64>,
-    /// The AVX-512 kernel's values of the lines at both ends of the x range
+    /// The blocked kernels' values of the lines at both ends of the x range
     /// (four entries per table entry).
     vals: Vec<f64>,
-    /// The AVX-512 kernel's lanes with an upper and with a lower line, per
-    /// row (its tables hold other values where a lane has none).
+    /// The blocked kernels' lanes with an upper and with a lower line, per
+    /// row (their tables hold other values where a lane has none).
     lines: Vec<[u8; 2]>,
 }
 
 impl SweepScratch {
-    /// Tables of `len` entries, and where `blocks` (the AVX-512 kernel) its
+    /// Tables of `len` entries, and where `blocks` (a blocked kernel) its
     /// values and line masks, for sets of `m` rows. Entries left from an
     /// earlier sweep are not refilled: every kernel writes an entry before it
-    /// or `finish` reads it (AVX2: every padded row; AVX-512: the masks of
-    /// all rows, the lines and values of the rows with a line in some lane,
-    /// the only ones read).
+    /// or `finish` reads it (a point at a time: every padded row; blocks:
+    /// the masks of all rows, the lines and values of the rows with a line
+    /// in some lane, the only ones read).
     fn resize(&mut self, len: usize, m: usize, blocks: bool) {
         let fit = |v: &mut Vec<f64>, n: usize| {
             v.truncate(n);
@@ -333,7 +334,9 @@ mod avx2 {
     /// the AVX-512 kernel's steps (see there) in four lanes. The rows of the
     /// four points are loaded four at a time from each point and transposed,
     /// so that row `k` of the four points fills one register (a gather per
-    /// row and array was the other way; the loads and shuffles cost less).
+    /// row and array would do the same, as in the AVX-512 kernel; AVX2's
+    /// gathers are slow on many CPUs, and the transposes were not timed
+    /// against them).
     ///
     /// # Safety
     /// The CPU must have AVX2; the five row slices hold the whole set
