@@ -334,9 +334,8 @@ mod avx2 {
     /// the AVX-512 kernel's steps (see there) in four lanes. The rows of the
     /// four points are loaded four at a time from each point and transposed,
     /// so that row `k` of the four points fills one register (a gather per
-    /// row and array would do the same, as in the AVX-512 kernel; AVX2's
-    /// gathers are slow on many CPUs, and the transposes were not timed
-    /// against them).
+    /// row and array, as in the AVX-512 kernel, was slower on an AMD Zen 3:
+    /// docs/benchmarks.md).
     ///
     /// # Safety
     /// The CPU must have AVX2; the five row slices hold the whole set
