@@ -898,8 +898,9 @@ const BLOCK: usize = 8;
 /// per sweep on an Intel benchmark machine, which made 1000-point sets
 /// (21 000 entries) no faster on two threads. On a two-core AMD EPYC VM
 /// (`PATHDYN_SPLIT=3 cargo bench -p pathdyn-core --bench space`), a split
-/// halved the fastest sweep from 200 points on, but the median gained
-/// 0.6x-1.1x from run to run and size to size (1.0x twice at 1000 points):
+/// halved the fastest sweep from 200 points on, but the median ratio moved
+/// within 0.6x-1.6x from run to run and size to size (1.0x twice at 1000
+/// points):
 /// the second core is shared with other guests. So the split stays for
 /// sets where even a slow handover is small beside the work.
 pub(super) const PARALLEL_MIN_ENTRIES: usize = 65536;
@@ -1268,10 +1269,11 @@ impl PolygonBuilder {
     }
 
     /// Split sweeps across threads only from `entries` row entries (points
-    /// times rows) on; the default, 65 536, is where a split was measured
-    /// to pay on a two-core machine (`PATHDYN_SPLIT=3 cargo bench -p
-    /// pathdyn-core --bench space`; docs/benchmarks.md). 0 splits every set
-    /// of two points or more (tests use that).
+    /// times rows) on. The default, 65 536, keeps sets whose work is small
+    /// beside a slow handover to the pool on one thread; where the split
+    /// pays depends on the machine and its load: `PATHDYN_SPLIT=3 cargo
+    /// bench -p pathdyn-core --bench space` measures it (docs/benchmarks.md).
+    /// 0 splits every set of two points or more (tests use that).
     pub fn parallel_sweep_above(&mut self, entries: usize) {
         self.parallel_min_entries = entries;
     }
