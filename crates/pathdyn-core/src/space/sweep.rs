@@ -24,11 +24,12 @@
 //! four (AVX2) or eight (AVX-512) points at once, one per lane, and run over
 //! their rows, so that the fold and the prunes are running minima (no
 //! reduction across a register); larger sets run the AVX2 kernel a point at
-//! a time, its rows four per register. On AVX-512, where each chain keeps
-//! one or two lines (most points), the envelopes, the x range and the
-//! vertices are computed for the eight points at once too (`small.rs`);
-//! the other points' few lines go through the row-by-row builder's own
-//! envelope, range and vertex code.
+//! a time, its rows four per register. Where each chain keeps one or two
+//! lines (most points), both blocked kernels compute the envelopes, the x
+//! range and the vertices for the block's points at once too (`small.rs`,
+//! one generic finish over the lanes of `lanes.rs`); the other points' few
+//! lines go through the row-by-row builder's own envelope, range and
+//! vertex code.
 //!
 //! The arithmetic of every bound, line and value is the row-by-row
 //! builder's, operation for operation (no fused multiply-add), and the lines
@@ -45,6 +46,8 @@
 use super::constraints::{ConstraintSet, Side};
 use super::polygon::{EdgeTag, Line, LineTag, Polygon, PolygonBuilder, PolygonError};
 
+#[cfg(target_arch = "x86_64")]
+mod lanes;
 #[cfg(target_arch = "x86_64")]
 mod small;
 
@@ -262,18 +265,8 @@ mod avx2 {
     /// Rows a set may have for [`block`] (a point's kept rows are a `u64`).
     pub(super) const MAX_ROWS: usize = 64;
 
-    /// One block's result, per lane (as the AVX-512 kernel's, for four
-    /// points).
-    pub(super) struct Block {
-        pub(super) fold: [Fold; L],
-        /// The rows whose upper / lower lines are kept (`prune`, or every
-        /// line where `x_hi` is infinite).
-        pub(super) up: [u64; L],
-        pub(super) low: [u64; L],
-        /// Lanes for the row-by-row builder: rows not read plainly, x bounds
-        /// that clash, or a prune a running minimum cannot decide.
-        pub(super) slow: u8,
-    }
+    /// One block's result, per lane (four points).
+    pub(super) type Block = super::Block<L>;
 
     /// All lanes set / none, per lane of a 4-bit mask (to blend by a mask
     /// that `_mm256_movemask_pd` gave).
@@ -356,6 +349,7 @@ mod avx2 {
         let xrel = _mm256_set1_pd(X_ONLY_REL);
         let erel = _mm256_set1_pd(EMPTY_REL);
         let live: u8 = ((1u32 << lanes) - 1) as u8;
+        let len = rows.iter().map(|r| r.len()).min().unwrap_or(0);
         let (mut xhi, mut khi) = (inf, ones);
         let (mut xb, mut klo) = (ninf, ones);
         let mut not_plain = zero;
@@ -368,9 +362,16 @@ mod avx2 {
             // by a masked load that reads nothing past them; dead lanes
             // read nothing), transposed into one register per row.
             let tail = _mm256_castpd_si256(lane_mask(((1u32 << r) - 1) as u8));
+            // Where four points are live and four entries from row k0 of
+            // the last one are inside the set, four plain loads (past a
+            // point's last row they read the next point's first rows,
+            // which no step uses): one test per chunk, not two per load.
+            let plain_loads = lanes == L && (i0 + L - 1) * m + k0 + L <= len;
             let cols = |s: &[f64]| {
                 let load = |l: usize| {
-                    if l >= lanes {
+                    if plain_loads {
+                        _mm256_loadu_pd(s.as_ptr().add((i0 + l) * m + k0))
+                    } else if l >= lanes {
                         zero
                     } else if r == L {
                         _mm256_loadu_pd(s.as_ptr().add((i0 + l) * m + k0))
@@ -525,7 +526,7 @@ mod avx2 {
         // Where x_hi is infinite every line is kept (no prune).
         super::keep_all(&t.lines[..m], plain & !prune, &mut up, &mut low);
         let fold = super::folds(&vhi, &vkhi, &vb, &vklo);
-        Block { fold, up, low, slow }
+        Block { fold, xhi: vhi, xb: vb, khi: vkhi, klo: vklo, up, low, slow }
     }
 }
 
@@ -548,7 +549,6 @@ mod avx2 {
 /// row-by-row builder.
 #[cfg(target_arch = "x86_64")]
 mod avx512 {
-    use super::Fold;
     use crate::space::polygon::{EMPTY_REL, X_ONLY_REL};
     use std::arch::x86_64::*;
 
@@ -557,24 +557,8 @@ mod avx512 {
     /// Rows a set may have for this kernel (a point's kept rows are a `u64`).
     pub(super) const MAX_ROWS: usize = 64;
 
-    /// One block's result, per lane.
-    pub(super) struct Block {
-        pub(super) fold: [Fold; L],
-        /// The fold's bounds again, lane by lane (stored from a register,
-        /// to be loaded as one).
-        pub(super) xhi: [f64; L],
-        pub(super) xb: [f64; L],
-        /// Their rows (-1: none).
-        pub(super) khi: [i64; L],
-        pub(super) klo: [i64; L],
-        /// The rows whose upper / lower lines are kept (`prune`, or every
-        /// line where `x_hi` is infinite).
-        pub(super) up: [u64; L],
-        pub(super) low: [u64; L],
-        /// Lanes for the row-by-row builder: rows not read plainly, x bounds
-        /// that clash, or a prune a running minimum cannot decide.
-        pub(super) slow: u8,
-    }
+    /// One block's result, per lane (eight points).
+    pub(super) type Block = super::Block<L>;
 
     /// The tables a block writes, each of `8 m` entries (`k * 8 + lane`):
     /// the lines (as `SweepScratch`) and their values at both ends.
@@ -805,6 +789,26 @@ mod avx512 {
     }
 }
 
+/// One block's result, per lane, from either blocked kernel (`L` lanes).
+#[cfg(target_arch = "x86_64")]
+pub(super) struct Block<const L: usize> {
+    fold: [Fold; L],
+    /// The fold's bounds again, lane by lane (stored from a register, to
+    /// be loaded as one by the small finish).
+    xhi: [f64; L],
+    xb: [f64; L],
+    /// Their rows (-1: none).
+    khi: [i64; L],
+    klo: [i64; L],
+    /// The rows whose upper / lower lines are kept (`prune`, or every line
+    /// where `x_hi` is infinite).
+    up: [u64; L],
+    low: [u64; L],
+    /// Lanes for the row-by-row builder: rows not read plainly, x bounds
+    /// that clash, or a prune a running minimum cannot decide.
+    slow: u8,
+}
+
 /// A blocked kernel's kept rows where every line is kept (the lanes of
 /// `lanes`): the rows whose entry in `lines` (per row, the lanes with an
 /// upper and with a lower line) has the lane.
@@ -842,8 +846,10 @@ pub enum SweepKernel {
     /// The row-by-row builder at each point ([`PolygonBuilder::build`]).
     Portable,
     /// x86-64 AVX2: four points at once, one per lane, fold and prunes as
-    /// running minima over the rows (sets of up to 64 rows; larger sets a
-    /// point at a time, four rows per instruction).
+    /// running minima over the rows, and for the points whose chains keep
+    /// at most two lines each, the envelopes, range and vertices too (sets
+    /// of up to 64 rows; larger sets a point at a time, four rows per
+    /// instruction).
     Avx2,
     /// x86-64 AVX-512F and CD: eight points at once, one per lane, fold and
     /// prunes as running minima over the rows, and for the points whose
@@ -971,7 +977,7 @@ fn run(
     match kernel {
         #[cfg(target_arch = "x86_64")]
         SweepKernel::Avx512 => {
-            let mut sm = small::Small::new(m);
+            let mut sm = small::Small::<BLOCK>::new(m);
             let mut i = range.start;
             'blocks: while i < range.end {
                 let lanes = (range.end - i).min(BLOCK);
@@ -994,8 +1000,8 @@ fn run(
                 // tables the block was just computed with, for these points.
                 unsafe {
                     match out {
-                        Out::Polygons { .. } => small::small::<true>(&blk, &lines, set, i, lanes, &mut sm),
-                        Out::MaxX(_) => small::small::<false>(&blk, &lines, set, i, lanes, &mut sm),
+                        Out::Polygons { .. } => small::small_avx512::<true>(&blk, &lines, set, i, lanes, &mut sm),
+                        Out::MaxX(_) => small::small_avx512::<false>(&blk, &lines, set, i, lanes, &mut sm),
                     }
                 }
                 for l in 0..lanes {
@@ -1028,6 +1034,7 @@ fn run(
         }
         #[cfg(target_arch = "x86_64")]
         SweepKernel::Avx2 if blocks => {
+            let mut sm = small::Small::<{ avx2::L }>::new(m);
             let mut i = range.start;
             'blocks4: while i < range.end {
                 let lanes = (range.end - i).min(avx2::L);
@@ -1036,8 +1043,21 @@ fn run(
                 // the row slices hold the whole set (`check`), the tables
                 // were sized for blocks of four points of this set above.
                 let blk = unsafe { avx2::block(rows, m, i, lanes, &mut t) };
+                let lines = small::Lines { pu: &t.pu, qu: &t.qu, pl: &t.pl, ql: &t.ql };
+                let set = (&cs.alpha[..], &cs.beta[..]);
+                // SAFETY: AVX2 was detected; `lines` are the tables the block
+                // was just computed with, for these points.
+                unsafe {
+                    match out {
+                        Out::Polygons { .. } => small::small_avx2::<true>(&blk, &lines, set, i, lanes, &mut sm),
+                        Out::MaxX(_) => small::small_avx2::<false>(&blk, &lines, set, i, lanes, &mut sm),
+                    }
+                }
                 for l in 0..lanes {
-                    let r = if blk.slow & (1 << l) != 0 {
+                    let r = if sm.done & (1 << l) != 0 {
+                        put_small(&sm, l, &mut out, i + l - i0);
+                        Ok(())
+                    } else if blk.slow & (1 << l) != 0 {
                         row_by_row(b, cs, &mut out, i + l, i + l - i0)
                     } else {
                         let kept = Kept::Mask([blk.up[l], blk.low[l]]);
@@ -1190,7 +1210,7 @@ fn finish(
 /// vertices merged, the cycle closed).
 #[cfg(target_arch = "x86_64")]
 #[inline(always)]
-fn put_small(sm: &small::Small, l: usize, out: &mut Out<'_>, slot: usize) {
+fn put_small<const L: usize>(sm: &small::Small<L>, l: usize, out: &mut Out<'_>, slot: usize) {
     let poly = match out {
         Out::MaxX(x) => {
             x[slot] = sm.xb[l];
