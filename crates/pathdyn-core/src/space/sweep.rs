@@ -1004,30 +1004,9 @@ fn run(
                         Out::MaxX(_) => small::small_avx512::<false>(&blk, &lines, set, i, lanes, &mut sm),
                     }
                 }
-                for l in 0..lanes {
-                    let r = if sm.done & (1 << l) != 0 {
-                        put_small(&sm, l, &mut out, i + l - i0);
-                        Ok(())
-                    } else if blk.slow & (1 << l) != 0 {
-                        row_by_row(b, cs, &mut out, i + l, i + l - i0)
-                    } else {
-                        let kept = Kept::Mask([blk.up[l], blk.low[l]]);
-                        finish(
-                            b,
-                            cs,
-                            &t,
-                            View { stride: BLOCK, lane: l },
-                            blk.fold[l],
-                            kept,
-                            &mut out,
-                            i + l,
-                            i + l - i0,
-                        )
-                    };
-                    if let Err(e) = r {
-                        result = Err((i + l, e));
-                        break 'blocks;
-                    }
+                if let Err(e) = put_block(b, cs, &t, &blk, &sm, &mut out, i, lanes, i0) {
+                    result = Err(e);
+                    break 'blocks;
                 }
                 i += lanes;
             }
@@ -1053,21 +1032,9 @@ fn run(
                         Out::MaxX(_) => small::small_avx2::<false>(&blk, &lines, set, i, lanes, &mut sm),
                     }
                 }
-                for l in 0..lanes {
-                    let r = if sm.done & (1 << l) != 0 {
-                        put_small(&sm, l, &mut out, i + l - i0);
-                        Ok(())
-                    } else if blk.slow & (1 << l) != 0 {
-                        row_by_row(b, cs, &mut out, i + l, i + l - i0)
-                    } else {
-                        let kept = Kept::Mask([blk.up[l], blk.low[l]]);
-                        let view = View { stride: avx2::L, lane: l };
-                        finish(b, cs, &t, view, blk.fold[l], kept, &mut out, i + l, i + l - i0)
-                    };
-                    if let Err(e) = r {
-                        result = Err((i + l, e));
-                        break 'blocks4;
-                    }
+                if let Err(e) = put_block(b, cs, &t, &blk, &sm, &mut out, i, lanes, i0) {
+                    result = Err(e);
+                    break 'blocks4;
                 }
                 i += lanes;
             }
@@ -1083,6 +1050,39 @@ fn run(
     }
     b.sweep = t;
     result
+}
+
+/// The outputs of a blocked kernel's points `i .. i + lanes` (outputs
+/// indexed from `i0`): the small finish's where it took a point, else the
+/// row-by-row builder's for a slow lane, else the scalar finish's. The
+/// first error stops the block.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+#[allow(clippy::too_many_arguments)]
+fn put_block<const L: usize>(
+    b: &mut PolygonBuilder,
+    cs: &ConstraintSet,
+    t: &SweepScratch,
+    blk: &Block<L>,
+    sm: &small::Small<L>,
+    out: &mut Out<'_>,
+    i: usize,
+    lanes: usize,
+    i0: usize,
+) -> Result<(), (usize, PolygonError)> {
+    for l in 0..lanes {
+        let r = if sm.done & (1 << l) != 0 {
+            put_small(sm, l, out, i + l - i0);
+            Ok(())
+        } else if blk.slow & (1 << l) != 0 {
+            row_by_row(b, cs, out, i + l, i + l - i0)
+        } else {
+            let kept = Kept::Mask([blk.up[l], blk.low[l]]);
+            finish(b, cs, t, View { stride: L, lane: l }, blk.fold[l], kept, out, i + l, i + l - i0)
+        };
+        r.map_err(|e| (i + l, e))?;
+    }
+    Ok(())
 }
 
 /// How the kernel gave the lines each envelope keeps.
