@@ -21,6 +21,8 @@ use plotters::prelude::*;
 use std::path::Path;
 use std::sync::Once;
 
+pub mod labels;
+
 /// Why a picture could not be made.
 #[derive(Debug, thiserror::Error)]
 pub enum PlotError {
@@ -265,24 +267,75 @@ pub fn polygons(file: &Path, title: &str, polys: &[PolygonView], units: &Units) 
                 .map_err(&e)?
                 .label(format!("s = {:.3} {}", p.s, units.s))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
-            if polys.len() <= 6 {
-                for (k, label) in p.edge_labels.iter().enumerate() {
-                    let a = pts[k];
-                    let b = pts[(k + 1) % pts.len()];
-                    let mid = ((a.0 + b.0) / 2.0, (a.1 + b.1) / 2.0);
-                    chart
-                        .draw_series(std::iter::once(Text::new(
-                            label.clone(),
-                            mid,
-                            ("sans-serif", 14).into_font().color(&c),
-                        )))
-                        .map_err(&e)?;
-                }
-            }
         }
         legend(&mut chart, file, SeriesLabelPosition::UpperRight)?;
+        if polys.len() <= 6 {
+            edge_labels(&root, &chart, polys).map_err(&e)?;
+        }
         Ok(())
     })
+}
+
+/// The polygons' edge labels, placed by [`labels::place`]: in pixels, the
+/// longest edges first, clear of each other, of the plot's border and of the
+/// legend box (upper right); edges shorter than a few pixels get none, and
+/// an edge repeated with the same label (polygons that coincide) one.
+fn edge_labels<DB: DrawingBackend>(
+    root: &DrawingArea<DB, Shift>,
+    chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
+    polys: &[PolygonView],
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let font = TextStyle::from(("sans-serif", 14).into_font());
+    let legend_font = TextStyle::from(("sans-serif", 16).into_font());
+    let (xs, ys) = chart.plotting_area().get_pixel_range();
+    let area = labels::Rect { x0: xs.start, y0: ys.start, x1: xs.end, y1: ys.end };
+    // The legend: one 16-point entry per drawn polygon, its widest text
+    // plus the sample line and margins.
+    let drawn: Vec<&PolygonView> = polys.iter().filter(|p| !p.vertices.is_empty()).collect();
+    let widest = drawn
+        .iter()
+        .map(|p| root.estimate_text_size(&format!("s = {:.3} m", p.s), &legend_font))
+        .collect::<Result<Vec<_>, _>>()?
+        .into_iter()
+        .map(|(w, _)| w as i32)
+        .max()
+        .unwrap_or(0);
+    let legend = labels::Rect {
+        x0: area.x1 - widest - 60,
+        y0: area.y0,
+        x1: area.x1,
+        y1: area.y0 + 22 * drawn.len() as i32 + 20,
+    };
+    let mut items = Vec::new();
+    for (pi, p) in polys.iter().enumerate() {
+        let n = p.vertices.len();
+        for (k, text) in p.edge_labels.iter().enumerate().take(n) {
+            let a = chart.backend_coord(&(p.vertices[k][0], p.vertices[k][1]));
+            let b = chart.backend_coord(&(p.vertices[(k + 1) % n][0], p.vertices[(k + 1) % n][1]));
+            let len = (((b.0 - a.0) as f64).powi(2) + ((b.1 - a.1) as f64).powi(2)).sqrt();
+            if len < 4.0 {
+                continue;
+            }
+            // The same edge with the same label (polygons that coincide,
+            // as at the two ends of a closed path): labelled once.
+            if items
+                .iter()
+                .any(|(_, _, t, l): &(f64, usize, &String, labels::Label)| *t == text && l.a == a && l.b == b)
+            {
+                continue;
+            }
+            let (w, h) = root.estimate_text_size(text, &font)?;
+            items.push((len, pi, text, labels::Label { a, b, w: w as i32, h: h as i32 }));
+        }
+    }
+    items.sort_by(|x, y| y.0.total_cmp(&x.0));
+    let boxes: Vec<labels::Label> = items.iter().map(|i| i.3).collect();
+    for ((_, pi, text, _), at) in items.iter().zip(labels::place(&boxes, area, &[legend])) {
+        if let Some(at) = at {
+            root.draw(&Text::new(text.to_string(), at, font.color(&color(*pi))))?;
+        }
+    }
+    Ok(())
 }
 
 /// All polygons along the path superimposed, coloured by s (the seed's
