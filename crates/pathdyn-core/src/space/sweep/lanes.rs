@@ -38,6 +38,8 @@ pub(super) unsafe trait Lanes<const L: usize> {
     unsafe fn first(n: usize) -> Self::M;
     unsafe fn any(m: Self::M) -> bool;
     unsafe fn bits(m: Self::M) -> u8;
+    /// The mask whose lane `l` is bit `l` of `b`.
+    unsafe fn from_bits(b: u8) -> Self::M;
 
     unsafe fn splat(v: f64) -> Self::F;
     unsafe fn load(p: &[f64; L]) -> Self::F;
@@ -108,6 +110,10 @@ unsafe impl Lanes<8> for Avx512 {
     #[inline(always)]
     unsafe fn bits(m: u8) -> u8 {
         m
+    }
+    #[inline(always)]
+    unsafe fn from_bits(b: u8) -> u8 {
+        b
     }
     #[inline(always)]
     unsafe fn splat(v: f64) -> __m512d {
@@ -302,6 +308,11 @@ unsafe impl Lanes<4> for Avx2 {
     #[inline(always)]
     unsafe fn bits(m: M4) -> u8 {
         _mm256_movemask_pd(Self::pd(m)) as u8
+    }
+    #[inline(always)]
+    unsafe fn from_bits(b: u8) -> M4 {
+        let lane_bit = _mm256_set_epi64x(8, 4, 2, 1);
+        M4(_mm256_cmpeq_epi64(_mm256_and_si256(_mm256_set1_epi64x(i64::from(b)), lane_bit), lane_bit))
     }
     #[inline(always)]
     unsafe fn splat(v: f64) -> __m256d {

@@ -275,8 +275,7 @@ unsafe fn finish<S: Lanes<L>, const L: usize, const VERTS: bool>(
 ) {
     let zero = S::splat(0.0);
     let live = S::first(lanes);
-    let slow_bits: [i64; L] = std::array::from_fn(|l| i64::from((blk.slow >> l) & 1));
-    let slow = !S::eq_i(S::load_i(&slow_bits), S::splat_i(0));
+    let slow = S::from_bits(blk.slow);
     let xb = S::load(&blk.xb);
     let x1 = S::load(&blk.xhi);
     // `finish`'s x_lo: the folded lower bound where positive, else 0.
