@@ -994,16 +994,10 @@ fn run(
                 // the row slices hold the whole set (`check`), the tables were
                 // sized for blocks of this set just above.
                 let blk = unsafe { avx512::block(rows, m, i, lanes, tables) };
-                let lines = small::Lines { pu: &t.pu, qu: &t.qu, pl: &t.pl, ql: &t.ql };
-                let set = (&cs.alpha[..], &cs.beta[..]);
+                let (lines, set, verts) = small_args(&t, cs, &out);
                 // SAFETY: AVX-512F and CD were detected; `lines` are the
                 // tables the block was just computed with, for these points.
-                unsafe {
-                    match out {
-                        Out::Polygons { .. } => small::small_avx512::<true>(&blk, &lines, set, i, lanes, &mut sm),
-                        Out::MaxX(_) => small::small_avx512::<false>(&blk, &lines, set, i, lanes, &mut sm),
-                    }
-                }
+                unsafe { small::small_avx512(&blk, &lines, set, i, lanes, verts, &mut sm) };
                 if let Err(e) = put_block(b, cs, &t, &blk, &sm, &mut out, i, lanes, i0) {
                     result = Err(e);
                     break 'blocks;
@@ -1022,16 +1016,10 @@ fn run(
                 // the row slices hold the whole set (`check`), the tables
                 // were sized for blocks of four points of this set above.
                 let blk = unsafe { avx2::block(rows, m, i, lanes, &mut t) };
-                let lines = small::Lines { pu: &t.pu, qu: &t.qu, pl: &t.pl, ql: &t.ql };
-                let set = (&cs.alpha[..], &cs.beta[..]);
+                let (lines, set, verts) = small_args(&t, cs, &out);
                 // SAFETY: AVX2 was detected; `lines` are the tables the block
                 // was just computed with, for these points.
-                unsafe {
-                    match out {
-                        Out::Polygons { .. } => small::small_avx2::<true>(&blk, &lines, set, i, lanes, &mut sm),
-                        Out::MaxX(_) => small::small_avx2::<false>(&blk, &lines, set, i, lanes, &mut sm),
-                    }
-                }
+                unsafe { small::small_avx2(&blk, &lines, set, i, lanes, verts, &mut sm) };
                 if let Err(e) = put_block(b, cs, &t, &blk, &sm, &mut out, i, lanes, i0) {
                     result = Err(e);
                     break 'blocks4;
@@ -1050,6 +1038,20 @@ fn run(
     }
     b.sweep = t;
     result
+}
+
+/// What the small finish reads besides the block: the line tables, the
+/// set's `alpha` and `beta`, and whether to make vertices (polygons) or
+/// only the MVC.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+fn small_args<'a>(
+    t: &'a SweepScratch,
+    cs: &'a ConstraintSet,
+    out: &Out<'_>,
+) -> (small::Lines<'a>, (&'a [f64], &'a [f64]), bool) {
+    let lines = small::Lines { pu: &t.pu, qu: &t.qu, pl: &t.pl, ql: &t.ql };
+    (lines, (&cs.alpha, &cs.beta), matches!(out, Out::Polygons { .. }))
 }
 
 /// The outputs of a blocked kernel's points `i .. i + lanes` (outputs

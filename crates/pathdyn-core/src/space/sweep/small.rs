@@ -224,36 +224,48 @@ unsafe fn same<S: Lanes<L>, const L: usize>(au: S::F, ax: S::F, bu: S::F, bx: S:
     near_u & S::cmp::<LE>(S::abs(S::sub(ax, bx)), S::mul(rel, S::add(one, S::abs(ax))))
 }
 
-/// The small finish of an AVX-512 block's lanes ([`finish`]).
+/// The small finish of an AVX-512 block's lanes ([`finish`]; `verts`:
+/// its `VERTS`).
 ///
 /// # Safety
 /// The CPU must have AVX-512F and CD; as [`finish`] otherwise.
 #[target_feature(enable = "avx512f,avx512cd")]
-pub(in crate::space) unsafe fn small_avx512<const VERTS: bool>(
+pub(in crate::space) unsafe fn small_avx512(
     blk: &Block<8>,
     lines: &Lines<'_>,
     set: (&[f64], &[f64]),
     i0: usize,
     lanes: usize,
+    verts: bool,
     out: &mut Small<8>,
 ) {
-    finish::<Avx512, 8, VERTS>(blk, lines, set, i0, lanes, out)
+    if verts {
+        finish::<Avx512, 8, true>(blk, lines, set, i0, lanes, out)
+    } else {
+        finish::<Avx512, 8, false>(blk, lines, set, i0, lanes, out)
+    }
 }
 
-/// The small finish of an AVX2 block's lanes ([`finish`]).
+/// The small finish of an AVX2 block's lanes ([`finish`]; `verts`: its
+/// `VERTS`).
 ///
 /// # Safety
 /// The CPU must have AVX2; as [`finish`] otherwise.
 #[target_feature(enable = "avx2")]
-pub(in crate::space) unsafe fn small_avx2<const VERTS: bool>(
+pub(in crate::space) unsafe fn small_avx2(
     blk: &Block<4>,
     lines: &Lines<'_>,
     set: (&[f64], &[f64]),
     i0: usize,
     lanes: usize,
+    verts: bool,
     out: &mut Small<4>,
 ) {
-    finish::<Avx2, 4, VERTS>(blk, lines, set, i0, lanes, out)
+    if verts {
+        finish::<Avx2, 4, true>(blk, lines, set, i0, lanes, out)
+    } else {
+        finish::<Avx2, 4, false>(blk, lines, set, i0, lanes, out)
+    }
 }
 
 /// The small finish of a block's lanes (see the module's doc); `VERTS`: the
@@ -575,7 +587,7 @@ mod tests {
             unsafe {
                 let blk = avx2::block(rows, m, i0, lanes, &mut t);
                 let l = Lines { pu: &t.pu, qu: &t.qu, pl: &t.pl, ql: &t.ql };
-                small_avx2::<true>(&blk, &l, (&cs.alpha, &cs.beta), i0, lanes, &mut sm);
+                small_avx2(&blk, &l, (&cs.alpha, &cs.beta), i0, lanes, true, &mut sm);
             }
             c = [c[0] + sm.done.count_ones(), c[1] + sm.merged.count_ones(), c[2] + sm.closed.count_ones()];
         }
@@ -606,7 +618,7 @@ mod tests {
             unsafe {
                 let blk = avx512::block(rows, m, i0, lanes, t);
                 let l = Lines { pu: &pu, qu: &qu, pl: &pl, ql: &ql };
-                small_avx512::<true>(&blk, &l, (&cs.alpha, &cs.beta), i0, lanes, &mut sm);
+                small_avx512(&blk, &l, (&cs.alpha, &cs.beta), i0, lanes, true, &mut sm);
             }
             c = [c[0] + sm.done.count_ones(), c[1] + sm.merged.count_ones(), c[2] + sm.closed.count_ones()];
         }
