@@ -525,8 +525,7 @@ mod avx2 {
         _mm256_storeu_pd(vklo.as_mut_ptr() as *mut f64, klo);
         // Where x_hi is infinite every line is kept (no prune).
         super::keep_all(&t.lines[..m], plain & !prune, &mut up, &mut low);
-        let fold = super::folds(&vhi, &vkhi, &vb, &vklo);
-        Block { fold, xhi: vhi, xb: vb, khi: vkhi, klo: vklo, up, low, slow }
+        Block { xhi: vhi, xb: vb, khi: vkhi, klo: vklo, up, low, slow }
     }
 }
 
@@ -784,17 +783,15 @@ mod avx512 {
         _mm512_storeu_epi64(vklo.as_mut_ptr(), klo);
         // Where x_hi is infinite every line is kept (no prune).
         super::keep_all(&t.lines[..m], plain & !prune, &mut up, &mut low);
-        let fold = super::folds(&vhi, &vkhi, &vb, &vklo);
-        Block { fold, xhi: vhi, xb: vb, khi: vkhi, klo: vklo, up, low, slow }
+        Block { xhi: vhi, xb: vb, khi: vkhi, klo: vklo, up, low, slow }
     }
 }
 
 /// One block's result, per lane, from either blocked kernel (`L` lanes).
 #[cfg(target_arch = "x86_64")]
 pub(super) struct Block<const L: usize> {
-    fold: [Fold; L],
-    /// The fold's bounds again, lane by lane (stored from a register, to
-    /// be loaded as one by the small finish).
+    /// The fold's bounds, lane by lane (stored from a register, to be
+    /// loaded as one by the small finish).
     xhi: [f64; L],
     xb: [f64; L],
     /// Their rows (-1: none).
@@ -825,12 +822,13 @@ fn keep_all(lines: &[[u8; 2]], lanes: u8, up: &mut [u64], low: &mut [u64]) {
     }
 }
 
-/// A blocked kernel's folds, lane by lane, from its bounds and their rows
-/// (-1: none).
 #[cfg(target_arch = "x86_64")]
-fn folds<const L: usize>(xhi: &[f64; L], khi: &[i64; L], xb: &[f64; L], klo: &[i64; L]) -> [Fold; L] {
-    let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
-    std::array::from_fn(|l| Fold { xhi: xhi[l], khi: row(khi[l]), xb: xb[l], klo: row(klo[l]) })
+impl<const L: usize> Block<L> {
+    /// Lane `l`'s fold, from its bounds and their rows (-1: none).
+    fn fold(&self, l: usize) -> Fold {
+        let row = |k: i64| if k < 0 { usize::MAX } else { k as usize };
+        Fold { xhi: self.xhi[l], khi: row(self.khi[l]), xb: self.xb[l], klo: row(self.klo[l]) }
+    }
 }
 
 /// What to produce at each point.
@@ -1080,7 +1078,7 @@ fn put_block<const L: usize>(
             row_by_row(b, cs, out, i + l, i + l - i0)
         } else {
             let kept = Kept::Mask([blk.up[l], blk.low[l]]);
-            finish(b, cs, t, View { stride: L, lane: l }, blk.fold[l], kept, out, i + l, i + l - i0)
+            finish(b, cs, t, View { stride: L, lane: l }, blk.fold(l), kept, out, i + l, i + l - i0)
         };
         r.map_err(|e| (i + l, e))?;
     }
