@@ -265,15 +265,20 @@ pub fn polygons(file: &Path, title: &str, polys: &[PolygonView], units: &Units) 
             chart
                 .draw_series(LineSeries::new(closed, c.stroke_width(2)))
                 .map_err(&e)?
-                .label(format!("s = {:.3} {}", p.s, units.s))
+                .label(legend_text(p, units))
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
         legend(&mut chart, file, SeriesLabelPosition::UpperRight)?;
         if polys.len() <= 6 {
-            edge_labels(&root, &chart, polys).map_err(&e)?;
+            edge_labels(&root, &chart, polys, units).map_err(&e)?;
         }
         Ok(())
     })
+}
+
+/// A polygon's entry in the legend.
+fn legend_text(p: &PolygonView, units: &Units) -> String {
+    format!("s = {:.3} {}", p.s, units.s)
 }
 
 /// The polygons' edge labels, placed by [`labels::place`]: in pixels, the
@@ -284,6 +289,7 @@ fn edge_labels<DB: DrawingBackend>(
     root: &DrawingArea<DB, Shift>,
     chart: &ChartContext<'_, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>,
     polys: &[PolygonView],
+    units: &Units,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
     let font = TextStyle::from(("sans-serif", 14).into_font());
     let legend_font = TextStyle::from(("sans-serif", 16).into_font());
@@ -294,7 +300,7 @@ fn edge_labels<DB: DrawingBackend>(
     let drawn: Vec<&PolygonView> = polys.iter().filter(|p| !p.vertices.is_empty()).collect();
     let widest = drawn
         .iter()
-        .map(|p| root.estimate_text_size(&format!("s = {:.3} m", p.s), &legend_font))
+        .map(|p| root.estimate_text_size(&legend_text(p, units), &legend_font))
         .collect::<Result<Vec<_>, _>>()?
         .into_iter()
         .map(|(w, _)| w as i32)
