@@ -289,6 +289,22 @@ mod avx2 {
         _mm256_loadu_pd(LANE_MASKS.get_unchecked(bits as usize).as_ptr() as *const f64)
     }
 
+    /// Row `k` in every lane (as i64 bits), one load.
+    const ROW_INDEX: [[i64; L]; MAX_ROWS] = {
+        let mut t = [[0i64; L]; MAX_ROWS];
+        let mut k = 0;
+        while k < MAX_ROWS {
+            t[k] = [k as i64; L];
+            k += 1;
+        }
+        t
+    };
+
+    #[inline(always)]
+    unsafe fn row_index(k: usize) -> __m256d {
+        _mm256_loadu_pd(ROW_INDEX.get_unchecked(k).as_ptr() as *const f64)
+    }
+
     #[inline(always)]
     unsafe fn bits(v: __m256d) -> u8 {
         _mm256_movemask_pd(v) as u8
@@ -355,6 +371,10 @@ mod avx2 {
         let mut not_plain = zero;
         let (mut any_u, mut any_l) = (0u8, 0u8);
         let (pu, qu, pl, ql) = (t.pu.as_mut_ptr(), t.qu.as_mut_ptr(), t.pl.as_mut_ptr(), t.ql.as_mut_ptr());
+        // The rows with a line in some lane, in row order: the prunes run
+        // over these only.
+        let mut with_lines = [0u8; MAX_ROWS];
+        let mut n_lines = 0;
         let mut k0 = 0;
         while k0 < m {
             let r = (m - k0).min(L);
@@ -432,6 +452,8 @@ mod avx2 {
                     _mm256_storeu_pd(ql.add(at), _mm256_add_pd(_mm256_xor_pd(q, sign), zero));
                 }
                 *t.lines.get_unchecked_mut(k) = [ku, kl];
+                *with_lines.get_unchecked_mut(n_lines) = k as u8;
+                n_lines += (ku | kl != 0) as usize;
                 any_u |= ku;
                 any_l |= kl;
                 let x_bound = _mm256_andnot_pd(b_zero, x_only);
@@ -458,53 +480,49 @@ mod avx2 {
         if prune != 0 {
             let x0 = _mm256_blendv_pd(zero, xb, _mm256_cmp_pd::<_CMP_GT_OQ>(xb, zero));
             let x1 = xhi;
-            let (mut u0, mut u1, mut l0, mut l1) = (Lexi::new(), Lexi::new(), Lexi::new(), Lexi::new());
             let vals = t.vals.as_mut_ptr();
-            for k in 0..m {
-                let [lu, ll] = *t.lines.get_unchecked(k);
-                let (ok_u, ok_l) = (lu & prune, ll & prune);
-                if ok_u | ok_l == 0 {
-                    continue;
+            let with_lines = &with_lines[..n_lines];
+            // One side at a time (its running minima, the two ends and the
+            // row's values fit AVX2's sixteen registers; both sides at once
+            // spilled): `side` 0 the upper lines, 1 the lower ones.
+            let minima = |side: usize, p: *const f64, q: *const f64| {
+                let (mut b0, mut b1) = (Lexi::new(), Lexi::new());
+                for &k in with_lines {
+                    let k = k as usize;
+                    let ok = *t.lines.get_unchecked(k).get_unchecked(side) & prune;
+                    let at = k * L;
+                    let (p, q) = (_mm256_loadu_pd(p.add(at)), _mm256_loadu_pd(q.add(at)));
+                    let (v0, v1) = (_mm256_add_pd(p, _mm256_mul_pd(q, x0)), _mm256_add_pd(p, _mm256_mul_pd(q, x1)));
+                    let (mask, row) = (lane_mask(ok), row_index(k));
+                    b0.push(mask, v0, v1, row);
+                    b1.push(mask, v1, v0, row);
+                    let at = 4 * at + 2 * side * L;
+                    _mm256_storeu_pd(vals.add(at), v0);
+                    _mm256_storeu_pd(vals.add(at + L), v1);
                 }
-                let at = k * L;
-                let row = _mm256_castsi256_pd(_mm256_set1_epi64x(k as i64));
-                let (pu, qu) = (_mm256_loadu_pd(pu.add(at)), _mm256_loadu_pd(qu.add(at)));
-                let (pl, ql) = (_mm256_loadu_pd(pl.add(at)), _mm256_loadu_pd(ql.add(at)));
-                let (v0, v1) = (_mm256_add_pd(pu, _mm256_mul_pd(qu, x0)), _mm256_add_pd(pu, _mm256_mul_pd(qu, x1)));
-                let (w0, w1) = (_mm256_add_pd(pl, _mm256_mul_pd(ql, x0)), _mm256_add_pd(pl, _mm256_mul_pd(ql, x1)));
-                let (mu, ml) = (lane_mask(ok_u), lane_mask(ok_l));
-                u0.push(mu, v0, v1, row);
-                u1.push(mu, v1, v0, row);
-                l0.push(ml, w0, w1, row);
-                l1.push(ml, w1, w0, row);
-                let at = 4 * at;
-                _mm256_storeu_pd(vals.add(at), v0);
-                _mm256_storeu_pd(vals.add(at + L), v1);
-                _mm256_storeu_pd(vals.add(at + 2 * L), w0);
-                _mm256_storeu_pd(vals.add(at + 3 * L), w1);
-            }
+                (b0, b1)
+            };
+            let (u0, u1) = minima(0, pu, qu);
+            let (l0, l1) = minima(1, pl, ql);
             // Every line below both best lines at the other end, and the
             // best lines themselves (a shift by the row -1 gives 0).
             let one_bit = _mm256_set1_epi64x(1);
             let shl = |r: __m256d| _mm256_sllv_epi64(one_bit, _mm256_castpd_si256(r));
             let mut keep_u = _mm256_or_si256(shl(u0.row), shl(u1.row));
             let mut keep_l = _mm256_or_si256(shl(l0.row), shl(l1.row));
-            for k in 0..m {
+            for &k in with_lines {
+                let k = k as usize;
                 let [lu, ll] = *t.lines.get_unchecked(k);
-                let (ok_u, ok_l) = (lu & prune, ll & prune);
-                if ok_u | ok_l == 0 {
-                    continue;
-                }
                 let at = 4 * k * L;
                 let (v0, v1) = (_mm256_loadu_pd(vals.add(at)), _mm256_loadu_pd(vals.add(at + L)));
                 let (w0, w1) = (_mm256_loadu_pd(vals.add(at + 2 * L)), _mm256_loadu_pd(vals.add(at + 3 * L)));
-                let bit = _mm256_castsi256_pd(_mm256_set1_epi64x(1i64 << k));
+                let bit = _mm256_castsi256_pd(shl(row_index(k)));
                 let bu = _mm256_and_pd(
-                    lane_mask(ok_u),
+                    lane_mask(lu & prune),
                     _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(v1, u0.w), _mm256_cmp_pd::<_CMP_LT_OQ>(v0, u1.w)),
                 );
                 let bl = _mm256_and_pd(
-                    lane_mask(ok_l),
+                    lane_mask(ll & prune),
                     _mm256_and_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(w1, l0.w), _mm256_cmp_pd::<_CMP_LT_OQ>(w0, l1.w)),
                 );
                 keep_u = _mm256_or_si256(keep_u, _mm256_castpd_si256(_mm256_and_pd(bu, bit)));
