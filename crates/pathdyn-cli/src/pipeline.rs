@@ -726,7 +726,11 @@ fn spread(n: usize, count: usize) -> Vec<usize> {
     v
 }
 
-fn phase_data(r: &ResultJson) -> (Vec<(f64, f64)>, Vec<Curve>, Vec<(f64, f64, String)>, Vec<(f64, f64)>) {
+/// The phase plot's series, x = sd^2: the MVC `(s, x)`, the extremals, the
+/// switching points `(s, x, kind)` and the time-optimal profile `(s, x)`.
+type PhaseData = (Vec<(f64, f64)>, Vec<Curve>, Vec<(f64, f64, String)>, Vec<(f64, f64)>);
+
+fn phase_data(r: &ResultJson) -> PhaseData {
     let mvc: Vec<(f64, f64)> = r.s.iter().zip(&r.mvc).filter_map(|(s, v)| v.map(|v| (*s, v * v))).collect();
     let curves = r
         .extremals

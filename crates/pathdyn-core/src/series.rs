@@ -23,11 +23,7 @@ impl JointSeries {
 
     /// Number of grid points (rows).
     pub fn len(&self) -> usize {
-        if self.n == 0 {
-            0
-        } else {
-            self.data.len() / self.n
-        }
+        self.data.len().checked_div(self.n).unwrap_or(0)
     }
 
     /// True when there are no rows.

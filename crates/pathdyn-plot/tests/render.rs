@@ -50,7 +50,7 @@ fn sample_polygons(count: usize) -> Vec<PolygonView> {
             let w = 1.0 + 0.5 * (s * 3.0).sin();
             PolygonView {
                 s,
-                vertices: vec![[-2.0 * w, 0.0], [3.0 * w, 0.0], [1.0 * w, 2.0 + s], [-1.0 * w, 1.5 + s]],
+                vertices: vec![[-2.0 * w, 0.0], [3.0 * w, 0.0], [w, 2.0 + s], [-w, 1.5 + s]],
                 edge_labels: vec![
                     "x_min".into(),
                     "joint 1 torque_max".into(),

@@ -21,8 +21,8 @@
 //!
 //! `f^c = beta sd^2 + gamma`, `beta = P b`, `gamma = P c`.
 //!
-//! This is eq. (12): the seed's `beta` carries `W^T M^-1 (velocity terms)
-//! - ŵ`, and `W^T M^-1 b = W^T q'' + W^T M^-1 C q'` with `W^T q'' = -ŵ / sd^2`
+//! This is eq. (12): the seed's `beta` carries
+//! `W^T M^-1 (velocity terms) - ŵ`, and `W^T M^-1 b = W^T q'' + W^T M^-1 C q'` with `W^T q'' = -ŵ / sd^2`
 //! from differentiating `Phi(r(s)) = 0` twice; its `gamma` is `P c` with
 //! `c = -J^T f^e`; and its `tau(s)` is the projection `P` of the drive
 //! torques, which the split above sets to zero.

@@ -99,6 +99,13 @@
 use crate::solve::profile::{Infeasible, Profile, SwitchKind, SwitchPoint};
 use crate::space::constraints::{ConstraintSet, Rows, Side};
 
+/// A row and the side of it that binds.
+type RowSide = (usize, Side);
+
+/// The extremal curves' output: the profile x(s) = sd^2 on the grid, the
+/// extremals, the switching points.
+type Curves = (Vec<f64>, Vec<Extremal>, Vec<SwitchPoint>);
+
 /// Relative gap below which a curve's point counts as lying on the MVC. The
 /// exact backward step and the MVC's Newton solve both end on the same vertex
 /// up to a few ulps; a curve closer to the MVC than this is at it for every
@@ -865,7 +872,7 @@ impl<'a> Work<'a> {
     /// [`Work::back_step`] with the whole step set: `(x_a, x_b, row of x_b)`,
     /// `x_a <= x_b`.
     #[inline]
-    fn plain_step(&self, i: usize, y: f64) -> Result<(f64, f64, (usize, Side)), (usize, Side)> {
+    fn plain_step(&self, i: usize, y: f64) -> Result<(f64, f64, RowSide), RowSide> {
         let (xa, xb, ra, rb) = self.step_set(i, y);
         if xa <= xb {
             Ok((xa, xb, rb))
@@ -1167,13 +1174,7 @@ fn curve(kind: ExtremalKind, head: Option<(f64, f64)>, s: &[f64], x: &[f64], tai
 
 /// Steps 2 and 3 of the construction (see the module docs): the profile
 /// (before the final check), the curves and the switching points.
-fn extremal_curves(
-    w: &Work,
-    x0: f64,
-    x1: f64,
-    start_speed: f64,
-    end_speed: f64,
-) -> Result<(Vec<f64>, Vec<Extremal>, Vec<SwitchPoint>), Infeasible> {
+fn extremal_curves(w: &Work, x0: f64, x1: f64, start_speed: f64, end_speed: f64) -> Result<Curves, Infeasible> {
     let cs = w.cs;
     let n = w.n;
     let s = &cs.s;
@@ -1438,7 +1439,7 @@ fn follow(w: &Work, x: &mut [f64], top: &[bool], from: usize, to: usize) {
 /// point is reported as a switching point). Every step is admissible because
 /// `x_i` in `K_i` leaves some `x_{i+1}` in `K_{i+1}`, the largest being
 /// `min(x_i + d u_max(x_i), k_hi_{i+1})`.
-fn clipped_curves(w: &Work, x0: f64, x1: f64) -> Result<(Vec<f64>, Vec<Extremal>, Vec<SwitchPoint>), Infeasible> {
+fn clipped_curves(w: &Work, x0: f64, x1: f64) -> Result<Curves, Infeasible> {
     use crate::solve::lp2::{self, Constraint, HalfPlane, Outcome};
     let cs = w.cs;
     let (n, m) = (w.n, w.m);
